@@ -56,6 +56,7 @@ target_link_libraries(tomodem_opencv INTERFACE ${OPENCV_IMGPROC_LIB} ${OPENCV_CO
 tomodem_concern(core TIFF::TIFF Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json tomodem_gsl)
 tomodem_concern(volume core TIFF::TIFF)
 tomodem_concern(io core)
+tomodem_concern(plot io)
 tomodem_concern(preprocess volume io)
 tomodem_concern(distance volume)
 tomodem_concern(watershed volume distance)
@@ -63,7 +64,7 @@ tomodem_concern(container io volume)
 tomodem_concern(dem io container)
 tomodem_concern(spheres volume io distance watershed preprocess container)
 tomodem_concern(phantom volume io container dem)
-tomodem_concern(analysis io container dem spheres volume)
+tomodem_concern(analysis io container dem spheres volume plot)
 
 # Everything, for the final binaries.
 add_library(tomodem_all INTERFACE)
