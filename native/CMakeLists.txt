@@ -71,8 +71,16 @@ add_library(tomodem_all INTERFACE)
 target_link_libraries(tomodem_all INTERFACE "$<LINK_GROUP:RESCAN,${TOMODEM_CONCERNS}>")
 
 # libtomodem.so: the whole core as a shared library for other programs.
-add_library(tomodem SHARED shared_library.cpp)
-target_link_libraries(tomodem PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,${TOMODEM_CONCERNS}>")
+# It is built from the concerns' object files (not their archives), so every
+# symbol is in it whatever uses it.
+set(concern_objects "")
+foreach(concern IN LISTS TOMODEM_CONCERNS)
+  list(APPEND concern_objects $<TARGET_OBJECTS:${concern}>)
+endforeach()
+add_library(tomodem SHARED shared_library.cpp ${concern_objects})
+target_link_libraries(tomodem PRIVATE tomodem_build_flags TIFF::TIFF Eigen3::Eigen OpenMP::OpenMP_CXX
+  nlohmann_json::nlohmann_json tomodem_gsl tomodem_opencv)
+target_link_options(tomodem PRIVATE -Wl,--no-undefined)
 target_include_directories(tomodem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 # The command line: every cli/cmd_*.cpp registers one subcommand.
