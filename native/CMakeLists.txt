@@ -84,10 +84,17 @@ target_link_options(tomodem PRIVATE -Wl,--no-undefined)
 target_include_directories(tomodem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 # The command line: every cli/cmd_*.cpp registers one subcommand.
-file(GLOB TOMODEM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
-add_executable(tomodem_cli ${TOMODEM_CLI_SOURCES})
+# The commands are an object library so their static registrations are kept,
+# both in the CLI and in the JNI library, which runs them in-process for the
+# ImageJ commands (org.tomodem.core.Commands).
+file(GLOB TOMODEM_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+list(REMOVE_ITEM TOMODEM_COMMAND_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
+add_library(tomodem_commands OBJECT ${TOMODEM_COMMAND_SOURCES})
+target_include_directories(tomodem_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(tomodem_commands PUBLIC tomodem_all)
+add_executable(tomodem_cli cli/main.cpp)
 set_target_properties(tomodem_cli PROPERTIES OUTPUT_NAME tomodem)
-target_link_libraries(tomodem_cli PRIVATE tomodem_all)
+target_link_libraries(tomodem_cli PRIVATE tomodem_commands tomodem_all)
 
 if(TOMODEM_JAVA AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/jni/CMakeLists.txt)
   add_subdirectory(jni)

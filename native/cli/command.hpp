@@ -22,6 +22,11 @@ struct Command {
 
 std::map<std::string, Command>& command_registry();
 
+// Runs one command in-process: the CLI's main() and the JNI bridge both come
+// here. Errors propagate as tomodem exceptions (the caller reports them);
+// --help prints the usage to stdout and returns 0.
+int run_command(const std::string& name, const std::vector<std::string>& args);
+
 struct CommandRegistration {
     explicit CommandRegistration(Command c) {
         auto name = c.name;

@@ -12,11 +12,6 @@
 
 namespace tomodem::cli {
 
-std::map<std::string, Command>& command_registry() {
-    static std::map<std::string, Command> registry;
-    return registry;
-}
-
 namespace {
 
 void print_overview() {
@@ -47,19 +42,12 @@ int main(int argc, char** argv) {
         std::cout << "TomoDEM " << version() << '\n' << library_versions() << '\n';
         return 0;
     }
-    auto& registry = command_registry();
-    const auto it = registry.find(name);
-    if (it == registry.end()) {
+    if (!command_registry().count(name)) {
         std::cerr << "tomodem: unknown command '" << name << "' (tomodem --help lists them)\n";
         return 2;
     }
     try {
-        Args args(name, std::vector<std::string>(argv + 2, argv + argc));
-        if (args.help_requested()) {
-            std::cout << it->second.usage << '\n';
-            return 0;
-        }
-        return it->second.run(args);
+        return run_command(name, std::vector<std::string>(argv + 2, argv + argc));
     } catch (const InvalidInput& e) {
         std::cerr << "tomodem " << name << ": error: " << e.what() << '\n';
         return 2;

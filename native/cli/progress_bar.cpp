@@ -9,7 +9,14 @@
 
 namespace tomodem::cli {
 
+namespace {
+thread_local ProgressCallback command_progress;
+}  // namespace
+
+void set_command_progress(ProgressCallback cb) { command_progress = std::move(cb); }
+
 ProgressCallback terminal_progress() {
+    if (command_progress) return command_progress;
     if (!isatty(STDERR_FILENO)) return {};
     struct State {
         std::chrono::steady_clock::time_point last{};

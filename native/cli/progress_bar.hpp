@@ -7,7 +7,12 @@
 
 namespace tomodem::cli {
 
-// A callback that draws "stage [#####.....]  42%" on stderr; never cancels.
+// The progress callback a command reports to: the one set for this thread by
+// set_command_progress() (the JNI bridge sets ImageJ's), else one that draws
+// "stage [#####.....]  42%" on stderr when it is a terminal.
 ProgressCallback terminal_progress();
+
+// Sets (or, with an empty callback, clears) this thread's command progress.
+void set_command_progress(ProgressCallback cb);
 
 }  // namespace tomodem::cli

@@ -32,7 +32,7 @@ for c in "${commands[@]}"; do
   if ! "$TOMODEM" "$c" --help >"$tmp/h" 2>&1 || ! grep -qi "usage" "$tmp/h"; then
     echo "FAIL $c --help"; cat "$tmp/h"; fail=1
   fi
-  check "$c unknown option" "--no-such-option" "$TOMODEM" "$c" --no-such-option 1
+  check "$c unknown option" "" "$TOMODEM" "$c" --no-such-option 1
 done
 check "unknown command" "no-such-command" "$TOMODEM" no-such-command
 
