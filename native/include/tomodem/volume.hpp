@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "tomodem/error.hpp"
+#include "tomodem/progress.hpp"
 
 namespace tomodem {
 
@@ -96,6 +97,9 @@ struct TiffStackInfo {
     bool has_calibration = false;  // a unit and resolution were present
     std::string unit;           // as written ("micron", "um", "mm", ...), empty if none
     bool imagej_contiguous = false;  // ImageJ's "images=N" layout (one header + contiguous data)
+    // spacing.z came from the file ("spacing=", or an ImageJ stack's implied 1
+    // unit); otherwise spacing.z = spacing.x (single images, non-ImageJ stacks).
+    bool has_z_spacing = false;
 };
 
 TiffStackInfo read_tiff_info(const std::string& path);
@@ -120,6 +124,12 @@ public:
     template <class T>
     Volume<T> read_slab(std::size_t k0, std::size_t count);
 
+    // Same, into `into`, whose storage is reused when its dims already match
+    // (streaming a stack slab by slab then allocates once). Reads hold no
+    // mutable state: several threads may read one reader at once.
+    template <class T>
+    void read_slab(std::size_t k0, std::size_t count, Volume<T>& into);
+
 private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
@@ -127,10 +137,14 @@ private:
 
 // Reads a whole stack in its own type.
 AnyVolume read_tiff(const std::string& path);
+// Same, reporting progress (and honouring cancel) slab by slab.
+AnyVolume read_tiff(const std::string& path, const Progress& progress);
 
 // Reads a whole stack converted to T (values kept, clamped for integers).
 template <class T>
 Volume<T> read_tiff_as(const std::string& path);
+template <class T>
+Volume<T> read_tiff_as(const std::string& path, const Progress& progress);
 
 // Writes a calibrated stack slice by slice in ImageJ's own layout, to
 // "<path>.partial" first, renamed to path by finish(). A writer destroyed
