@@ -40,6 +40,11 @@ struct Scene {
     std::uint64_t seed = 1;
     std::string beads_csv;       // as written in the file (relative to it)
     std::string container_json;  // empty when the container is inline
+    // Added by dem (docs/dem.md): run even with a step above the largest
+    // stable one (scene key "allow_large_time_step"), and the Table II preset
+    // the scene was made from (key "preset", informational).
+    bool allow_large_time_step = false;
+    std::string preset;
 };
 
 // Reads a scene file; beads_csv / container_json are resolved relative to it.

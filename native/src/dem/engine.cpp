@@ -1,0 +1,671 @@
+// The DEM time loop (docs/dem.md): neighbour list with a skin, per-contact
+// impulses computed in parallel into per-contact slots, then gathered per bead
+// in a fixed order, so results do not depend on the thread count.
+#pragma GCC optimize("no-math-errno")  // sqrt without the errno branch (nothing here reads errno)
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <unordered_set>
+
+#include "dem/contact_law.hpp"
+#include "dem/walls.hpp"
+#include "tomodem/dem.hpp"
+#include "tomodem/error.hpp"
+
+namespace tomodem {
+
+using namespace dem;
+
+double tangential_restitution(const Material& m) {
+    return m.tangential_restitution > 0.0 ? m.tangential_restitution : m.restitution;
+}
+double tangential_contact_time_s(const Material& m) {
+    return m.tangential_contact_time_s > 0.0 ? m.tangential_contact_time_s : m.contact_time_s;
+}
+
+ContactCoefficients contact_coefficients(const Material& m, double m_eff) {
+    const double an = -std::log(m.restitution) / m.contact_time_s, wn = std::numbers::pi / m.contact_time_s;
+    const double tt = tangential_contact_time_s(m);
+    const double at = -std::log(tangential_restitution(m)) / tt, wt = std::numbers::pi / tt;
+    const double mt = 2.0 / 7.0 * m_eff;
+    return {m_eff * (wn * wn + an * an), 2.0 * m_eff * an, mt * (wt * wt + at * at), 2.0 * mt * at};
+}
+
+namespace {
+
+// Largest step of the explicit parts (the tangential spring-dashpot, and the
+// coupling between the contacts of one bead) for a damped oscillator of decay
+// a and natural frequency w: symplectic Euler with an explicit dashpot is
+// stable while (w dt)^2 + 4 a dt < 4. w is raised by sqrt(12), the stiffest
+// mode of a bead caged by 12 neighbours, which moves opposite to them.
+double explicit_limit(double e, double t) {
+    const double a = -std::log(e) / t, wd = std::numbers::pi / t;
+    const double w = std::sqrt(12.0 * (wd * wd + a * a));
+    return 2.0 * (std::sqrt(a * a + w * w) - a) / (w * w);
+}
+
+}  // namespace
+
+double largest_stable_time_step(const Material& m) {
+    return std::min(explicit_limit(m.restitution, m.contact_time_s),
+                    explicit_limit(tangential_restitution(m), tangential_contact_time_s(m)));
+}
+
+namespace {
+
+std::string fmt(double v) {
+    std::ostringstream s;
+    s.precision(6);
+    s << v;
+    return s.str();
+}
+
+bool finite3(const std::array<double, 3>& v) {
+    return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
+
+bool safe_name(const std::string& s) {
+    if (s.empty() || s == "final" || s == "summary" || s == "energy" || s == "snapshots") return false;
+    for (char c : s) {
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) return false;
+    }
+    return s[0] != '.';
+}
+
+}  // namespace
+
+void validate_scene(const Scene& scene, const SimulationOptions& options) {
+    const Material& m = scene.material;
+    auto need = [](bool ok, const std::string& msg) {
+        if (!ok) throw InvalidInput("scene: " + msg);
+    };
+    need(std::isfinite(m.density_kg_m3) && m.density_kg_m3 > 0, "material.density_kg_m3 must be positive, got " + fmt(m.density_kg_m3));
+    need(std::isfinite(m.restitution) && m.restitution > 0 && m.restitution <= 1,
+         "material.restitution must be in (0, 1], got " + fmt(m.restitution));
+    need(std::isfinite(m.contact_time_s) && m.contact_time_s > 0, "material.contact_time_s must be positive, got " + fmt(m.contact_time_s));
+    need(std::isfinite(m.friction) && m.friction >= 0, "material.friction must be >= 0, got " + fmt(m.friction));
+    need(m.tangential_restitution < 0 || (std::isfinite(m.tangential_restitution) && m.tangential_restitution > 0 && m.tangential_restitution <= 1),
+         "material.tangential_restitution must be in (0, 1], got " + fmt(m.tangential_restitution));
+    need(m.tangential_contact_time_s < 0 || (std::isfinite(m.tangential_contact_time_s) && m.tangential_contact_time_s > 0),
+         "material.tangential_contact_time_s must be positive, got " + fmt(m.tangential_contact_time_s));
+    need(finite3(scene.gravity_m_s2), "gravity_m_s2 must be finite");
+    need(std::isfinite(scene.time_step_s) && scene.time_step_s > 0, "time_step_s must be positive, got " + fmt(scene.time_step_s));
+    need(std::isfinite(scene.snapshot_every_s) && scene.snapshot_every_s >= 0, "snapshot_every_s must be >= 0");
+    const double limit = largest_stable_time_step(m);
+    if (scene.time_step_s > limit && !options.allow_large_time_step && !scene.allow_large_time_step) {
+        throw InvalidInput("scene: time_step_s " + fmt(scene.time_step_s) + " s is above the largest stable step " +
+                           fmt(limit) + " s for restitution " + fmt(m.restitution) + " and contact_time_s " +
+                           fmt(m.contact_time_s) + " (set \"allow_large_time_step\": true or --allow-large-time-step to run anyway)");
+    }
+    need(!scene.phases.empty(), "phases must list at least one phase");
+    std::unordered_set<std::string> names;
+    for (std::size_t k = 0; k < scene.phases.size(); ++k) {
+        const Phase& p = scene.phases[k];
+        const std::string key = "phases[" + std::to_string(k) + "]";
+        need(safe_name(p.name), key + ".name '" + p.name + "' must be non-empty, of letters, digits, '_', '-', '.', and not final/summary/energy/snapshots");
+        need(names.insert(p.name).second, key + ".name '" + p.name + "' is used twice");
+        need(std::isfinite(p.duration_s) && p.duration_s > 0, key + ".duration_s of phase '" + p.name + "' must be positive, got " + fmt(p.duration_s));
+        need(p.duration_s >= 0.5 * scene.time_step_s, key + ".duration_s of phase '" + p.name + "' is shorter than one time step");
+    }
+    const dem::Walls walls(scene.container, "scene");
+    std::unordered_set<std::int64_t> ids;
+    for (const Bead& b : scene.beads) {
+        const std::string who = "bead " + std::to_string(b.id);
+        need(b.id > 0, who + ": id must be positive");
+        need(ids.insert(b.id).second, who + ": duplicate id");
+        need(finite3(b.centre_um), who + ": centre is not finite");
+        need(std::isfinite(b.radius_um) && b.radius_um > 0, who + ": radius_um must be positive, got " + fmt(b.radius_um));
+        need(finite3(b.velocity_um_s) && finite3(b.angular_velocity_rad_s), who + ": velocity is not finite");
+        const V3 x = 1e-6 * b.centre_um;
+        if (const char* why = walls.outside_reason(x)) {
+            throw InvalidInput("scene: " + who + " at (" + fmt(b.centre_um[0]) + ", " + fmt(b.centre_um[1]) + ", " +
+                               fmt(b.centre_um[2]) + ") um lies outside the container: its centre " + why);
+        }
+    }
+}
+
+namespace {
+
+struct PairSlot {
+    int i, j;
+    V3 xi;      // tangential spring (m), history of the contact
+    V3 j_prev;  // its impulse on i over the previous step (N s)
+};
+struct WallSlot {
+    int i, wall;
+    V3 xi;
+    V3 j_prev;
+};
+struct Impulse {
+    V3 J, P, Ti, Tj;  // on bead i: velocity impulse (N s), position impulse (N s^2); torque impulses (N m s)
+    double overlap_rel;
+};
+
+class Engine {
+public:
+    Engine(const Scene& scene, const SimulationOptions& opt)
+        : scene_(scene), opt_(opt), walls_(scene.container, "scene"),
+          prop_(scene.material.restitution, scene.material.contact_time_s, scene.time_step_s),
+          dt_(scene.time_step_s), g_(scene.gravity_m_s2) {
+        const Material& m = scene.material;
+        const std::size_t n = scene.beads.size();
+        x_.resize(n), v_.resize(n), w_.resize(n), x0_.resize(n), jtot_.assign(n, V3{0, 0, 0});
+        r_.resize(n), inv_m_.resize(n), mass_.resize(n), inv_I_.resize(n);
+        fixed_.assign(n, 0), alive_.assign(n, 1);
+        double rsum = 0.0;
+        for (std::size_t i = 0; i < n; ++i) {
+            const Bead& b = scene.beads[i];
+            x_[i] = 1e-6 * b.centre_um;
+            v_[i] = 1e-6 * b.velocity_um_s;
+            w_[i] = b.angular_velocity_rad_s;
+            r_[i] = 1e-6 * b.radius_um;
+            mass_[i] = m.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r_[i] * r_[i] * r_[i];
+            inv_m_[i] = 1.0 / mass_[i];
+            inv_I_[i] = 1.0 / (0.4 * mass_[i] * r_[i] * r_[i]);
+            rsum += r_[i];
+        }
+        skin_ = opt.skin_rel * (n ? rsum / n : 1e-4);
+        mu_ = m.friction;
+        w0sq_ = prop_.w0_squared();
+        const ContactCoefficients c = contact_coefficients(m, 1.0);
+        kt_per_m_ = c.k_t, gt_per_m_ = c.gamma_t;
+        threads_ = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+    }
+
+    SimulationResult run(const Progress& progress);
+
+private:
+    bool active(int i) const { return alive_[i] && !fixed_[i]; }
+    void rebuild();
+    void step();
+    double max_overlap_rel(bool include_fixed_pairs) const;
+    EnergySample energies() const;
+    BeadList bead_list() const;
+    void set_phase(const Phase& p);
+
+    const Scene& scene_;
+    const SimulationOptions& opt_;
+    dem::Walls walls_;
+    dem::NormalPropagator prop_;
+    double dt_;
+    V3 g_;
+    double skin_, mu_, w0sq_, kt_per_m_, gt_per_m_;
+    int threads_;
+    bool shutter_ = true;
+
+    std::vector<V3> x_, v_, w_, x0_;  // x0_: positions at the last rebuild
+    std::vector<V3> jtot_;            // total contact impulse of the last step
+    std::vector<double> r_, inv_m_, mass_, inv_I_;
+    std::vector<char> fixed_, alive_;
+
+    std::vector<PairSlot> pairs_;
+    std::vector<WallSlot> wall_pairs_;
+    std::vector<Impulse> pair_out_, wall_out_;
+    // Per bead, the contacts touching it in a fixed order (CSR): pair index,
+    // negated-minus-one when the bead is j.
+    std::vector<int> adj_start_, adj_;
+    std::vector<int> wadj_start_, wadj_;
+    bool need_rebuild_ = true;
+    std::int64_t active_count_ = 0;  // free beads present, counted at rebuild
+    double acc_bound_ = 1e300;       // bound on bead accelerations (m/s^2), from the last step
+    double step_max_overlap_ = 0.0, step_max_speed_ = 0.0, step_max_disp_ = 0.0;
+    double removed_energy_ = 0.0;
+};
+
+void Engine::set_phase(const Phase& p) {
+    shutter_ = p.hole == HoleState::Closed;
+    for (std::size_t i = 0; i < x_.size(); ++i) {
+        if (!alive_[i]) continue;
+        const bool fix = shutter_ && walls_.height(x_[i]) < 0.0;
+        if (fix && !fixed_[i]) {
+            removed_energy_ += 0.5 * mass_[i] * dot(v_[i], v_[i]) + 0.5 / inv_I_[i] * dot(w_[i], w_[i]);
+            v_[i] = {0, 0, 0}, w_[i] = {0, 0, 0}, jtot_[i] = {0, 0, 0};
+        }
+        fixed_[i] = fix;
+    }
+    need_rebuild_ = true;
+}
+
+void Engine::rebuild() {
+    const int n = static_cast<int>(x_.size());
+    // Cell grid sized from the radii present.
+    double rmax = 0.0;
+    V3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    std::vector<int> live;
+    for (int i = 0; i < n; ++i) {
+        if (!alive_[i]) continue;
+        live.push_back(i);
+        rmax = std::max(rmax, r_[i]);
+        for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], x_[i][d]), hi[d] = std::max(hi[d], x_[i][d]);
+    }
+    std::vector<PairSlot> np;
+    if (!live.empty()) {
+        const double cs = 2.0 * rmax + skin_;
+        std::array<long, 3> dim{};
+        for (int d = 0; d < 3; ++d) dim[d] = std::max(1L, static_cast<long>((hi[d] - lo[d]) / cs) + 1);
+        const long ncell = dim[0] * dim[1] * dim[2];
+        if (ncell > 64L * static_cast<long>(live.size()) + 1000) {
+            throw ResourceLimit("dem: beads spread over " + std::to_string(ncell) + " cells; a bead has left the container region");
+        }
+        auto cell_of = [&](int i, int d) {
+            return std::min(dim[d] - 1, static_cast<long>((x_[i][d] - lo[d]) / cs));
+        };
+        std::vector<int> head(ncell, -1), next(n, -1);
+        // Insert in reverse so each cell lists beads in increasing index.
+        for (auto it = live.rbegin(); it != live.rend(); ++it) {
+            const int i = *it;
+            const long c = (cell_of(i, 2) * dim[1] + cell_of(i, 1)) * dim[0] + cell_of(i, 0);
+            next[i] = head[c], head[c] = i;
+        }
+        for (int i : live) {
+            const long ci = cell_of(i, 0), cj = cell_of(i, 1), ck = cell_of(i, 2);
+            for (long dk = -1; dk <= 1; ++dk)
+                for (long dj = -1; dj <= 1; ++dj)
+                    for (long di = -1; di <= 1; ++di) {
+                        const long a = ci + di, b = cj + dj, c = ck + dk;
+                        if (a < 0 || b < 0 || c < 0 || a >= dim[0] || b >= dim[1] || c >= dim[2]) continue;
+                        for (int j = head[(c * dim[1] + b) * dim[0] + a]; j >= 0; j = next[j]) {
+                            if (j <= i || (fixed_[i] && fixed_[j])) continue;
+                            const V3 d = x_[i] - x_[j];
+                            const double reach = r_[i] + r_[j] + skin_;
+                            if (dot(d, d) < reach * reach) np.push_back({i, j, {0, 0, 0}, {0, 0, 0}});
+                        }
+                    }
+        }
+        std::sort(np.begin(), np.end(), [](const PairSlot& a, const PairSlot& b) {
+            return a.i != b.i ? a.i < b.i : a.j < b.j;
+        });
+    }
+    // Keep the tangential history of contacts that persist.
+    for (std::size_t a = 0, b = 0; a < np.size() && b < pairs_.size();) {
+        const PairSlot &p = np[a], &q = pairs_[b];
+        if (p.i == q.i && p.j == q.j) np[a].xi = q.xi, np[a++].j_prev = q.j_prev, ++b;
+        else if (p.i < q.i || (p.i == q.i && p.j < q.j)) ++a;
+        else ++b;
+    }
+    pairs_.swap(np);
+
+    std::vector<WallSlot> nw;
+    for (int i : live) {
+        if (fixed_[i]) continue;
+        for (int wall = 0; wall < dem::kWallCount; ++wall) {
+            if (wall == dem::kShutter && !shutter_) continue;
+            if (walls_.contact(wall, x_[i], r_[i]).overlap > -skin_) nw.push_back({i, wall, {0, 0, 0}, {0, 0, 0}});
+        }
+    }
+    for (std::size_t a = 0, b = 0; a < nw.size() && b < wall_pairs_.size();) {
+        const WallSlot &p = nw[a], &q = wall_pairs_[b];
+        if (p.i == q.i && p.wall == q.wall) nw[a].xi = q.xi, nw[a++].j_prev = q.j_prev, ++b;
+        else if (p.i < q.i || (p.i == q.i && p.wall < q.wall)) ++a;
+        else ++b;
+    }
+    wall_pairs_.swap(nw);
+
+    // Per-bead contact lists in pair order.
+    adj_start_.assign(n + 1, 0);
+    for (const PairSlot& p : pairs_) ++adj_start_[p.i + 1], ++adj_start_[p.j + 1];
+    for (int i = 0; i < n; ++i) adj_start_[i + 1] += adj_start_[i];
+    adj_.assign(adj_start_[n], 0);
+    {
+        std::vector<int> fill(adj_start_.begin(), adj_start_.end() - 1);
+        for (int k = 0; k < static_cast<int>(pairs_.size()); ++k) {
+            adj_[fill[pairs_[k].i]++] = k;
+            adj_[fill[pairs_[k].j]++] = -k - 1;
+        }
+    }
+    wadj_start_.assign(n + 1, 0);
+    for (const WallSlot& p : wall_pairs_) ++wadj_start_[p.i + 1];
+    for (int i = 0; i < n; ++i) wadj_start_[i + 1] += wadj_start_[i];
+    wadj_.resize(wall_pairs_.size());
+    for (int k = 0; k < static_cast<int>(wall_pairs_.size()); ++k) wadj_[k] = k;  // already sorted by bead
+    pair_out_.resize(pairs_.size());
+    wall_out_.resize(wall_pairs_.size());
+    for (int i = 0; i < n; ++i) x0_[i] = x_[i];
+    active_count_ = 0;
+    for (int i = 0; i < n; ++i) active_count_ += active(i);
+    need_rebuild_ = false;
+}
+
+// The tangential force of one contact (Cundall-Strack): rotate the stored
+// spring into the current tangent plane, extend it by the contact point's
+// tangential slip, cap spring + dashpot at mu times the step's mean normal force.
+inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double fn, double mt,
+                           double kt_per_m, double gt_per_m, double mu) {
+    const V3 ut = u - dot(u, n) * n;
+    const double old = norm(xi);
+    xi = xi - dot(xi, n) * n;
+    const double now = norm(xi);
+    if (now > 0.0) xi = (old / now) * xi;
+    xi = xi + tau * ut;
+    const double kt = kt_per_m * mt, gt = gt_per_m * mt;
+    V3 ft = -kt * xi - gt * ut;
+    const double cap = mu * std::max(fn, 0.0);
+    const double f = norm(ft);
+    if (f > cap) {
+        ft = f > 0.0 ? (cap / f) * ft : V3{0, 0, 0};
+        xi = (-1.0 / kt) * (ft + gt * ut);
+    }
+    return ft;
+}
+
+void Engine::step() {
+    const int np = static_cast<int>(pairs_.size()), nw = static_cast<int>(wall_pairs_.size());
+    const int n = static_cast<int>(x_.size());
+    const double dt = dt_;
+    const V3 gdt = dt * g_, gdt2 = (0.5 * dt * dt) * g_;
+    double max_ov = 0.0, max_ov_wall = 0.0, max_v2 = 0.0, max_d2 = 0.0, max_a2 = dot(g_, g_);
+#pragma omp parallel num_threads(threads_) if (np + nw >= opt_.parallel_min_contacts)
+    {
+#pragma omp for schedule(static) reduction(max : max_ov) nowait
+        for (int k = 0; k < np; ++k) {
+            PairSlot& p = pairs_[k];
+            Impulse& out = pair_out_[k];
+            const int i = p.i, j = p.j;
+            const V3 d = x_[i] - x_[j];
+            const double dist = norm(d);
+            const V3 n = (1.0 / dist) * d;  // from j to i
+            const double ov = r_[i] + r_[j] - dist;
+            const V3 vrel = v_[i] - v_[j];
+            const double vn = dot(vrel, n);
+            if (ov < 0.0 && ov - vn * dt + 0.5 * dt * dt * (2.0 * acc_bound_ + dot(vrel, vrel) / dist) < 0.0) {
+                // Apart, and cannot touch within this step.
+                p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
+                out.overlap_rel = -1.0;
+                continue;
+            }
+            const double im = (fixed_[i] ? 0.0 : inv_m_[i]) + (fixed_[j] ? 0.0 : inv_m_[j]);
+            // External acceleration of each bead: gravity and the bead's other
+            // contacts, at their previous step's mean force. With it a pack at
+            // rest is an exact fixed point (each contact balances the rest).
+            const V3 ai = fixed_[i] ? V3{0, 0, 0} : g_ + (inv_m_[i] / dt) * (jtot_[i] - p.j_prev);
+            const V3 aj = fixed_[j] ? V3{0, 0, 0} : g_ + (inv_m_[j] / dt) * (jtot_[j] + p.j_prev);
+            const V3 arel = ai - aj;
+            // The pair's separation also curves by its tangential motion
+            // (|v_t|^2 / distance), which keeps the free-flight part second order.
+            const double vt2 = std::max(0.0, dot(vrel, vrel) - vn * vn);
+            const dem::NormalStep s = prop_.step(ov, -vn, -dot(arel, n) - vt2 / dist);
+            if (s.time_in_contact <= 0.0) {
+                p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
+                out.overlap_rel = -1.0;
+                continue;
+            }
+            const double meff = 1.0 / im;
+            const double Jn = meff * s.j_per_m, Pn = meff * s.p_per_m;
+            // The normal turns during the step: apply the impulse along the
+            // normal at mid-step (free flight), second order like the rest.
+            const V3 dm = d + (0.5 * dt) * vrel;
+            const V3 nm = (1.0 / norm(dm)) * dm;
+            V3 ft{0, 0, 0};
+            if (mu_ > 0.0) {
+                const V3 u = vrel - cross(r_[i] * w_[i] + r_[j] * w_[j], n);
+                ft = tangential_force(p.xi, n, u, s.time_in_contact, Jn / dt, 2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
+            }
+            const V3 nxf = cross(n, ft);
+            out.J = Jn * nm + dt * ft;
+            out.P = Pn * nm + 0.5 * dt * dt * ft;
+            out.Ti = (-r_[i] * dt) * nxf;
+            out.Tj = (-r_[j] * dt) * nxf;
+            p.j_prev = out.J;
+            out.overlap_rel = ov / std::min(r_[i], r_[j]);
+            max_ov = std::max(max_ov, out.overlap_rel);
+        }
+#pragma omp for schedule(static) reduction(max : max_ov_wall)
+        for (int k = 0; k < nw; ++k) {
+            WallSlot& p = wall_pairs_[k];
+            Impulse& out = wall_out_[k];
+            const int i = p.i;
+            const dem::WallContact c = walls_.contact(p.wall, x_[i], r_[i]);
+            const V3& n = c.normal;
+            double curve = 0.0;
+            if (c.curvature != 0.0) {
+                const V3 vt = v_[i] - dot(v_[i], n) * n - dot(v_[i], c.along) * c.along;
+                curve = c.curvature * dot(vt, vt);
+            }
+            const V3 ai = g_ + (inv_m_[i] / dt) * (jtot_[i] - p.j_prev);
+            const dem::NormalStep s = prop_.step(c.overlap, -dot(v_[i], n), -dot(ai, n) + curve);
+            if (s.time_in_contact <= 0.0) {
+                p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
+                out.overlap_rel = -1.0;
+                continue;
+            }
+            const double meff = mass_[i];
+            const double Jn = meff * s.j_per_m, Pn = meff * s.p_per_m;
+            const V3 nm = c.curvature != 0.0 ? walls_.contact(p.wall, x_[i] + (0.5 * dt) * v_[i], r_[i]).normal : n;
+            V3 ft{0, 0, 0};
+            if (mu_ > 0.0) {
+                const V3 u = v_[i] - cross(r_[i] * w_[i], n);
+                ft = tangential_force(p.xi, n, u, s.time_in_contact, Jn / dt, 2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
+            }
+            out.J = Jn * nm + dt * ft;
+            out.P = Pn * nm + 0.5 * dt * dt * ft;
+            out.Ti = (-r_[i] * dt) * cross(n, ft);
+            out.Tj = {0, 0, 0};
+            p.j_prev = out.J;
+            out.overlap_rel = c.overlap / r_[i];
+            max_ov_wall = std::max(max_ov_wall, out.overlap_rel);
+        }
+        // Gather per bead in its fixed contact order (after the implicit barrier).
+#pragma omp for schedule(static) reduction(max : max_v2, max_d2, max_a2)
+        for (int i = 0; i < n; ++i) {
+            if (!alive_[i] || fixed_[i]) continue;
+            V3 J{0, 0, 0}, P{0, 0, 0}, T{0, 0, 0};
+            for (int a = adj_start_[i]; a < adj_start_[i + 1]; ++a) {
+                const int k = adj_[a];
+                const Impulse& o = pair_out_[k >= 0 ? k : -k - 1];
+                if (o.overlap_rel == -1.0) continue;  // not touching this step
+                if (k >= 0) {
+                    J = J + o.J, P = P + o.P, T = T + o.Ti;
+                } else {
+                    J = J - o.J, P = P - o.P, T = T + o.Tj;
+                }
+            }
+            for (int a = wadj_start_[i]; a < wadj_start_[i + 1]; ++a) {
+                const Impulse& o = wall_out_[wadj_[a]];
+                if (o.overlap_rel == -1.0) continue;
+                J = J + o.J, P = P + o.P, T = T + o.Ti;
+            }
+            const double im = inv_m_[i];
+            jtot_[i] = J;
+            const V3 acc = g_ + (im / dt) * J;
+            max_a2 = std::max(max_a2, dot(acc, acc));
+            x_[i] = x_[i] + dt * v_[i] + gdt2 + im * P;
+            v_[i] = v_[i] + gdt + im * J;
+            w_[i] = w_[i] + inv_I_[i] * T;
+            max_v2 = std::max(max_v2, dot(v_[i], v_[i]));
+            const V3 moved = x_[i] - x0_[i];
+            max_d2 = std::max(max_d2, dot(moved, moved));
+        }
+    }
+    step_max_overlap_ = std::max(max_ov, max_ov_wall);
+    // Bound on the external acceleration a contact sees next step (b of the
+    // propagator is built from these lagged forces); doubled for margin.
+    acc_bound_ = 2.0 * std::sqrt(max_a2);
+    step_max_speed_ = std::sqrt(max_v2);
+    step_max_disp_ = std::sqrt(max_d2);
+    if (!std::isfinite(max_v2)) throw NotConverged("dem: a bead velocity became non-finite; reduce time_step_s");
+    if (step_max_disp_ > 0.5 * skin_) need_rebuild_ = true;
+}
+
+double Engine::max_overlap_rel(bool include_fixed_pairs) const {
+    double best = 0.0;
+    for (const PairSlot& p : pairs_) {
+        const double ov = r_[p.i] + r_[p.j] - norm(x_[p.i] - x_[p.j]);
+        best = std::max(best, ov / std::min(r_[p.i], r_[p.j]));
+    }
+    for (int i = 0; i < static_cast<int>(x_.size()); ++i) {
+        if (!alive_[i] || (fixed_[i] && !include_fixed_pairs)) continue;
+        for (int wall = 0; wall < dem::kWallCount; ++wall) {
+            if (wall == dem::kShutter && !shutter_) continue;
+            best = std::max(best, walls_.contact(wall, x_[i], r_[i]).overlap / r_[i]);
+        }
+    }
+    return best;
+}
+
+EnergySample Engine::energies() const {
+    EnergySample e;
+    for (std::size_t i = 0; i < x_.size(); ++i) {
+        if (!alive_[i]) continue;
+        e.potential_J -= mass_[i] * dot(g_, x_[i]);
+        if (fixed_[i]) continue;
+        e.kinetic_J += 0.5 * mass_[i] * dot(v_[i], v_[i]) + 0.5 / inv_I_[i] * dot(w_[i], w_[i]);
+    }
+    for (const PairSlot& p : pairs_) {
+        if (fixed_[p.i] && fixed_[p.j]) continue;  // immobilised together: no spring between them acts
+        const double ov = r_[p.i] + r_[p.j] - norm(x_[p.i] - x_[p.j]);
+        if (ov <= 0.0) continue;
+        const double meff = 1.0 / ((fixed_[p.i] ? 0.0 : inv_m_[p.i]) + (fixed_[p.j] ? 0.0 : inv_m_[p.j]));
+        e.elastic_J += 0.5 * meff * (w0sq_ * ov * ov + 2.0 / 7.0 * kt_per_m_ * dot(p.xi, p.xi));
+    }
+    for (const WallSlot& p : wall_pairs_) {
+        const double ov = walls_.contact(p.wall, x_[p.i], r_[p.i]).overlap;
+        if (ov <= 0.0) continue;
+        e.elastic_J += 0.5 * mass_[p.i] * (w0sq_ * ov * ov + 2.0 / 7.0 * kt_per_m_ * dot(p.xi, p.xi));
+    }
+    return e;
+}
+
+BeadList Engine::bead_list() const {
+    BeadList out;
+    out.reserve(x_.size());
+    for (std::size_t i = 0; i < x_.size(); ++i) {
+        if (!alive_[i]) continue;
+        Bead b = scene_.beads[i];
+        b.centre_um = 1e6 * x_[i];
+        b.velocity_um_s = 1e6 * v_[i];
+        b.angular_velocity_rad_s = w_[i];
+        b.fixed = fixed_[i] != 0;
+        out.push_back(std::move(b));
+    }
+    return out;
+}
+
+SimulationResult Engine::run(const Progress& progress) {
+    const auto wall_start = std::chrono::steady_clock::now();
+    SimulationResult res;
+    res.largest_stable_time_step_s = largest_stable_time_step(scene_.material);
+    const SimulationObserver& obs = opt_.observer;
+
+    // Initial overlaps, with every bead free.
+    shutter_ = !scene_.phases.empty() && scene_.phases[0].hole == HoleState::Closed;
+    rebuild();
+    res.initial_max_overlap_rel = max_overlap_rel(true);
+    res.run_max_overlap_rel = res.initial_max_overlap_rel;
+
+    std::int64_t total_steps = 0;
+    std::vector<std::int64_t> phase_steps;
+    for (const Phase& p : scene_.phases) {
+        phase_steps.push_back(std::max<std::int64_t>(1, std::llround(p.duration_s / dt_)));
+        total_steps += phase_steps.back();
+    }
+    const std::int64_t snap_stride = scene_.snapshot_every_s > 0 ? std::max<std::int64_t>(1, std::llround(scene_.snapshot_every_s / dt_)) : 0;
+    const std::int64_t energy_stride = opt_.energy_every_s > 0 ? std::max<std::int64_t>(1, std::llround(opt_.energy_every_s / dt_)) : 0;
+    const std::int64_t report_stride = std::max<std::int64_t>(1, total_steps / 200);
+
+    set_phase(scene_.phases[0]);
+    rebuild();
+    const EnergySample e_start = energies();
+    const double total0 = e_start.kinetic_J + e_start.elastic_J + e_start.potential_J;
+    auto sample = [&](double t) {
+        EnergySample e = energies();
+        e.time_s = t;
+        e.dissipated_J = total0 - (e.kinetic_J + e.elastic_J + e.potential_J) - removed_energy_;
+        return e;
+    };
+    auto snapshot = [&](const std::function<void(const SimulationSnapshot&)>& cb, double t, std::int64_t s, const std::string& ph) {
+        if (!cb) return;
+        const BeadList beads = bead_list();
+        cb(SimulationSnapshot{t, s, ph, &beads});
+    };
+    if (obs.on_energy) obs.on_energy(sample(0.0));
+    snapshot(obs.on_snapshot, 0.0, 0, scene_.phases[0].name);
+
+    const double quiet_s = 0.02, slow_m_s = 1e-3;
+    double last_busy_t = 0.0;
+    bool hole_open_all_quiet_window = false;
+    std::int64_t s = 0;
+    for (std::size_t ph = 0; ph < scene_.phases.size(); ++ph) {
+        const Phase& phase = scene_.phases[ph];
+        if (ph > 0) set_phase(phase);
+        std::vector<V3> start = x_;
+        std::vector<char> alive_start = alive_;
+        int discharged_here = 0;
+        const Progress pp = progress.sub(static_cast<double>(s) / total_steps,
+                                         static_cast<double>(s + phase_steps[ph]) / total_steps, phase.name);
+        for (std::int64_t k = 0; k < phase_steps[ph]; ++k) {
+            if (need_rebuild_) rebuild();
+            step();
+            ++s;
+            res.particle_steps += active_count_;
+            const double t = s * dt_;
+            res.run_max_overlap_rel = std::max(res.run_max_overlap_rel, step_max_overlap_);
+            res.max_speed_m_s = std::max(res.max_speed_m_s, step_max_speed_);
+            if (step_max_speed_ > slow_m_s) last_busy_t = t;
+            // Beads whose centre fell below the shutter level have left.
+            for (std::size_t i = 0; i < x_.size(); ++i) {
+                if (alive_[i] && !fixed_[i] && walls_.height(x_[i]) < -walls_.hole_depth()) {
+                    removed_energy_ += 0.5 * mass_[i] * dot(v_[i], v_[i]) + 0.5 / inv_I_[i] * dot(w_[i], w_[i]) -
+                                       mass_[i] * dot(g_, x_[i]);
+                    alive_[i] = 0;
+                    res.discharged_ids.push_back(scene_.beads[i].id);
+                    ++discharged_here;
+                    last_busy_t = t;
+                    need_rebuild_ = true;
+                }
+            }
+            if (energy_stride && s % energy_stride == 0 && obs.on_energy) obs.on_energy(sample(t));
+            if (snap_stride && s % snap_stride == 0) snapshot(obs.on_snapshot, t, s, phase.name);
+            if (k % report_stride == 0) pp.report(static_cast<double>(k) / phase_steps[ph]);
+        }
+        PhaseSummary sum;
+        sum.name = phase.name;
+        sum.discharged = discharged_here;
+        for (std::size_t i = 0; i < x_.size(); ++i) {
+            if (alive_[i] && alive_start[i]) sum.max_displacement_um = std::max(sum.max_displacement_um, 1e6 * norm(x_[i] - start[i]));
+        }
+        sum.beads = bead_list();
+        snapshot(obs.on_phase_end, s * dt_, s, phase.name);
+        res.phases.push_back(std::move(sum));
+        pp.report(1.0);
+    }
+    const double t_end = s * dt_;
+    // Jammed (CONTRACT.md): the hole was open over the whole last 20 ms, and
+    // no bead left or moved faster than 1 mm/s then.
+    double open_since = t_end;
+    {
+        double t = t_end;
+        for (std::size_t ph = scene_.phases.size(); ph-- > 0;) {
+            if (scene_.phases[ph].hole != HoleState::Open) break;
+            t -= phase_steps[ph] * dt_;
+            open_since = t;
+        }
+    }
+    hole_open_all_quiet_window = t_end - open_since >= quiet_s - 0.5 * dt_;
+    res.jammed = hole_open_all_quiet_window && last_busy_t <= t_end - quiet_s + 0.5 * dt_;
+    res.steps = s;
+    res.simulated_s = t_end;
+    res.final_energy = sample(t_end);
+    if (energy_stride == 0 || s % energy_stride != 0) {
+        if (obs.on_energy) obs.on_energy(res.final_energy);
+    }
+    if (!(snap_stride && s % snap_stride == 0)) snapshot(obs.on_snapshot, t_end, s, scene_.phases.back().name);
+    if (need_rebuild_) rebuild();
+    res.max_overlap_rel = max_overlap_rel(false);
+    res.beads = bead_list();
+    res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    return res;
+}
+
+}  // namespace
+
+SimulationResult simulate(const Scene& scene, const SimulationOptions& options, const Progress& progress) {
+    validate_scene(scene, options);
+    Engine engine(scene, options);
+    return engine.run(progress);
+}
+
+}  // namespace tomodem
