@@ -1,0 +1,152 @@
+// Preprocessing of a gray tomograph into a binary glass (255) / air (0) image.
+//
+// The paper's images have a contrast-to-noise ratio of 0.56 dB (void 145,
+// glass 160, noise sigma about 14 gray), intensity drift along z, a bright
+// container wall, ring artifacts, splashes and air bubbles inside beads
+// (Tsukahara et al. 2008, Sec. III-A). The chain here:
+//   1. denoise (Gaussian by default: on such noise it gave the lowest voxel
+//      misclassification of Gaussian, median and bilateral, docs/detection.md);
+//      its width comes from the measured noise and contrast;
+//   2. find the container wall (the bright ring of the z-averaged image) and
+//      exclude it and everything outside it;
+//   3. threshold each z-layer at the midpoint of its own void and glass levels
+//      (isodata), interpolated between layers: the paper's answer to z drift;
+//   4. morphological opening (removes thin ring remnants and spikes), removal
+//      of small components (splashes), filling of enclosed air (bubbles).
+// Every estimate can be overridden by an option and is returned in the report.
+//
+//   auto gray = tomodem::read_tiff_as<float>("tomogram.tif");
+//   auto pre = tomodem::preprocess(gray, {});
+//   tomodem::write_tiff("binary.tif", pre.binary);
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "tomodem/container.hpp"
+#include "tomodem/progress.hpp"
+#include "tomodem/volume.hpp"
+
+namespace tomodem {
+
+enum class DenoiseMethod { Gaussian, Median, Bilateral, None };
+std::string to_string(DenoiseMethod m);
+// "gaussian", "median", "bilateral", "none"; throws InvalidInput naming the value.
+DenoiseMethod parse_denoise_method(const std::string& s);
+
+// Separable Gaussian of standard deviation sigma_um (per-axis in voxels from the
+// spacing), borders replicated. OpenMP over lines, deterministic.
+Volume<float> gaussian_filter(const Volume<float>& v, double sigma_um);
+// Median over the (2r+1)^3 cube, borders replicated.
+Volume<float> median_filter(const Volume<float>& v, int radius_vox = 1);
+// Bilateral filter: spatial Gaussian sigma_um, range Gaussian sigma_range (gray).
+Volume<float> bilateral_filter(const Volume<float>& v, double sigma_um, double sigma_range);
+Volume<float> denoise(const Volume<float>& v, DenoiseMethod m, double sigma_um, double noise_sigma);
+
+// Mean of K x K x K blocks (the last partial block of each axis averages what
+// is there); spacing multiplied by K. K = 1 converts to float.
+template <class T>
+Volume<float> downsample_mean(const Volume<T>& v, int k);
+
+// Noise standard deviation from the median absolute difference of x-neighbours
+// (robust to edges, which are few): 1.4826 * MAD / sqrt(2).
+double estimate_noise_sigma(const Volume<float>& v);
+
+// Two phases from a sample of gray values by isodata (Ridler-Calvard):
+// the threshold is the midpoint of the two class means, which puts the
+// surface at the 50% partial-volume level.
+struct TwoPhaseLevels {
+    double void_level = 0, glass_level = 0, threshold = 0;
+    double void_sd = 0, glass_sd = 0;
+    double glass_fraction = 0;
+    // (glass - void) / pooled SD.
+    double separation = 0;
+    bool bimodal = false;  // set by preprocess: contrast > 3.5 x the noise left by the denoiser
+};
+TwoPhaseLevels isodata_levels(std::span<const float> values);
+
+// The container wall as the image shows it: a bright ring whose centre may
+// drift linearly with the slice (tilted axis), in voxel coordinates.
+struct WallEstimate {
+    bool found = false;
+    double cx0 = 0, cy0 = 0;        // ring centre at slice 0 (voxel units, pixel edges on integers)
+    double dcx_dk = 0, dcy_dk = 0;  // drift per slice
+    double inner_radius_vox = 0;    // inner surface
+    double wall_level = 0;          // gray level of the wall
+    double rms_vox = 0;             // circle fit residual
+    double cx(double k) const { return cx0 + dcx_dk * k; }
+    double cy(double k) const { return cy0 + dcy_dk * k; }
+};
+// Finds the wall from z-averaged chunks of a denoised volume; found = false
+// when no ring brighter than its inside exists (a cropped or synthetic image).
+WallEstimate detect_wall(const Volume<float>& smoothed);
+// The same wall as a Container (micrometres), for fit-container and reports.
+Container wall_to_container(const WallEstimate& w, const Spacing& s, std::size_t nz);
+
+struct PreprocessOptions {
+    DenoiseMethod denoise = DenoiseMethod::Gaussian;
+    double sigma_um = -1;              // denoising width; < 0: from noise and contrast
+    double noise_sigma = -1;           // < 0: estimated
+    double threshold = std::numeric_limits<double>::quiet_NaN();  // one gray threshold for all slices
+    double layer_um = -1;              // z-layer of the adaptive threshold; < 0: auto; 0: one global threshold
+    double bead_radius_um = -1;        // < 0: estimated from the binary (3 V / S)
+    double min_object_fraction = 0.15; // components under this fraction of a bead's volume are splashes
+    int open_radius_vox = 1;           // opening radius (0: none)
+    bool fill_bubbles = true;
+    bool exclude_wall = true;          // detect and exclude the wall
+    std::optional<Container> container;  // known container: exclude outside it (skips detection)
+    double wall_margin_um = -1;        // also excluded inside the wall; < 0: 2 sigma + 1 voxel
+};
+
+struct PreprocessReport {
+    double noise_sigma = 0;
+    DenoiseMethod denoise = DenoiseMethod::Gaussian;
+    double sigma_um = 0;
+    TwoPhaseLevels levels;                // global, inside the container
+    double layer_um = 0;                  // 0: global threshold
+    std::vector<double> threshold_per_slice;
+    bool threshold_overridden = false;
+    WallEstimate wall;
+    bool container_given = false;
+    double wall_margin_um = 0;
+    double bright_level = 0;              // plate / tube / splash exclusion level (0: none)
+    double residual_noise = 0;            // noise sd left by the denoiser
+    double bead_radius_um = 0;
+    bool bead_radius_overridden = false;
+    std::uint64_t opened_voxels = 0;      // foreground removed by the opening
+    std::uint64_t splashes_removed = 0, splash_voxels = 0;
+    std::uint64_t bubbles_filled = 0, bubble_voxels = 0;
+    std::uint64_t inside_voxels = 0, glass_voxels = 0;
+    std::vector<std::string> notes;       // e.g. "one phase only: no beads"
+};
+
+struct PreprocessResult {
+    Volume<uint8_t> binary;   // 255 glass, 0 air or excluded
+    PreprocessReport report;
+};
+
+// Runs the chain above on a gray volume (any scale; spacing from the volume).
+PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& options = {},
+                            const Progress& progress = {});
+
+// Pieces of the chain, for the stages and tests.
+// Removes foreground components (6-connected) smaller than min_voxels;
+// returns {components removed, voxels removed}.
+std::pair<std::uint64_t, std::uint64_t> remove_small_components(Volume<uint8_t>& binary, std::uint64_t min_voxels);
+// Fills background components (6-connected) that touch neither the image
+// border nor an excluded voxel (excluded(i) true) and hold at most max_voxels.
+std::pair<std::uint64_t, std::uint64_t> fill_enclosed_air(Volume<uint8_t>& binary, std::uint64_t max_voxels,
+                                                           const std::vector<uint8_t>* excluded = nullptr);
+// Binary opening with a ball of radius r voxels (exact, through distance maps).
+std::uint64_t open_binary(Volume<uint8_t>& binary, double r_vox);
+// Bead radius from volume and surface of the foreground, R = 3 V / S, the
+// surface from the voxel faces divided by 1.5 (the mean overcount of a cube
+// face surface); micrometres; 0 when there is no foreground.
+double estimate_bead_radius(const Volume<uint8_t>& binary);
+
+}  // namespace tomodem

@@ -1,0 +1,135 @@
+// From watershed regions to beads: fit, merge, split, flag, refine.
+//
+// 1. Each region's sphere is the paper's volume-equivalent fit (Tsukahara et
+//    al. 2008, Sec. III-B): centroid and r = (3 V / 4 pi)^(1/3); the largest
+//    inscribed sphere (the distance map's maximum) and the second moments
+//    (aspect = sqrt(largest / smallest eigenvalue)) describe its shape.
+// 2. Over-segmentation: adjacent regions whose spheres overlap heavily and
+//    whose union is a sphere (aspect near 1, volume within the size
+//    distribution) are merged (status "merged").
+// 3. Under-segmentation and bad cuts: regions too large for the size
+//    distribution or too elongated are re-flooded with a smaller h; a split is
+//    kept when every part is a plausible bead (status "split"), otherwise the
+//    region is flagged (flag_reason under_segmented, bad_cut, aspherical).
+//    Beads cut by the image border are kept and flagged "border".
+// 4. Refinement (refine_beads): a sub-voxel fit of centre and radius to the
+//    full-resolution gray image. The model of the gray value at x is the sum
+//    of blurred balls (non-overlapping glass fractions add under a blur),
+//        I(x) = b_out + (b_in - b_out) sum_k P_k(x) + sum_k f_k F_k(x),
+//    with P the Gaussian blur (width s) of a ball of radius R at distance rho
+//    from its centre, P = Phi(u) - s/(rho sqrt(2 pi)) exp(-u^2/2),
+//    u = (R - rho)/s (terms in R + rho dropped), and F = -s^2 lap P =
+//    g(u) (s + R u)/rho the transport-of-intensity phase-contrast fringe,
+//    bright inside the surface and dark outside, which biases a plain
+//    threshold by +0.1..0.2 voxel. Each bead's centre, R, s, f, b_in, b_out are
+//    fitted by robust (Huber) Levenberg-Marquardt on the voxels of a shell
+//    about its surface, with its neighbours held at their previous fits
+//    (contacts are modelled, not cut away) and the voxels near the container
+//    wall excluded. The curvature term of P removes the -s^2/R shift of the
+//    50 % level of a blurred sphere; s absorbs PSF and partial volume.
+//    Per bead, only a local block is touched; refine_beads_from_tiff streams
+//    the stack by slabs, so full resolution never needs the whole volume.
+//
+//   auto fit = tomodem::fit_spheres(ws.labels, dist, {.h_um = h});
+//   tomodem::refine_beads(gray, fit.beads, {});
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tomodem/beads.hpp"
+#include "tomodem/container.hpp"
+#include "tomodem/progress.hpp"
+#include "tomodem/volume.hpp"
+#include "tomodem/watershed.hpp"
+
+namespace tomodem {
+
+struct RegionStats {
+    std::uint32_t label = 0;
+    std::uint64_t voxels = 0;
+    double volume_um3 = 0;
+    std::array<double, 3> centroid_um{};
+    double r_eq_um = 0;                 // volume-equivalent radius
+    double aspect = 1;                  // sqrt(lambda_max / lambda_min) of the second moments
+    double max_distance_um = 0;         // largest inscribed sphere radius
+    std::array<double, 3> max_distance_at_um{};
+    std::array<std::size_t, 3> lo{}, hi{};  // bounding box, inclusive voxel indices
+    bool touches_border = false;
+};
+
+std::vector<RegionStats> region_statistics(const LabelVolume& labels, const Volume<float>& dist);
+
+struct RegionContact {
+    std::uint32_t a = 0, b = 0;  // a < b
+    std::uint64_t faces = 0;     // shared voxel faces
+};
+std::vector<RegionContact> region_contacts(const LabelVolume& labels);
+
+struct SphereFitOptions {
+    double h_um = 1.0;                 // h of the watershed that made the labels (splits use h/2, h/4)
+    double merge_overlap = 0.6;        // (r1 + r2 - d) / min(r1, r2) above which a merge is tried
+    double merge_max_aspect = 1.3;     // the union must be this round
+    double under_volume_ratio = 1.8;   // volume / reference volume above which a region holds several beads
+    double max_aspect = 1.45;          // more elongated: split or flag
+    double small_volume_ratio = 0.3;   // smaller: a fragment
+    double drop_volume_ratio = 0.05;   // smaller and alone: a splash, dropped
+    double reference_volume_um3 = -1;  // bead volume of the size distribution; < 0: median of round regions
+    bool split = true;
+};
+
+struct SphereFitReport {
+    std::size_t regions = 0, beads = 0, merged = 0, split = 0, flagged = 0, dropped = 0;
+    std::size_t border = 0, under_segmented = 0, bad_cut = 0, aspherical = 0;
+    double reference_volume_um3 = 0, reference_radius_um = 0;
+};
+
+struct SphereFitResult {
+    BeadList beads;                   // id = 1..n in label order; labels below use the same numbers
+    std::vector<RegionStats> regions; // final regions, one per bead
+    SphereFitReport report;
+};
+
+// Fits, merges, splits and flags; labels is rewritten to the final regions
+// (label = bead id, 0 elsewhere), so the stage image shows what was found.
+SphereFitResult fit_spheres(LabelVolume& labels, const Volume<float>& dist, const SphereFitOptions& options = {},
+                            const Progress& progress = {});
+
+struct RefineOptions {
+    double shell_um = -1;          // half-width of the first shell; < 0: 3 voxels + 1.5 x detection voxel
+    double detection_voxel_um = 0; // voxel size the beads were detected at (sets the first shell)
+    double initial_sigma_um = -1;  // < 0: one voxel
+    std::size_t max_samples = 40000;  // per bead, deterministic subsample of the shell
+    int rounds = 2;                // passes over all beads (neighbours from the previous pass)
+    bool fringe = true;            // fit the phase-contrast fringe term
+    std::optional<Container> container;  // voxels beyond radius - margin are not used
+    double wall_margin_um = -1;    // < 0: 3 voxels
+    int threads = 0;               // 0: OpenMP default
+    double slab_memory_mb = 1024;  // refine_beads_from_tiff: memory for the slab window
+};
+
+struct RefineReport {
+    std::size_t refined = 0, failed = 0;
+    double mean_shift_um = 0, mean_dr_um = 0;  // last round, refined beads
+    double mean_sigma_um = 0, mean_fringe = 0, mean_contrast = 0;
+    std::size_t slabs_read = 0;
+};
+
+// Refines beads in place (centre, radius, quality = 1 / (1 + rms residual / contrast)).
+// A bead whose fit fails or runs off keeps its detection values and counts as failed.
+template <class T>
+RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOptions& options = {},
+                          const Progress& progress = {});
+
+// Same on a TIFF stack read by slabs (TiffSlabReader); spacing overrides the
+// file's calibration.
+RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spacing, BeadList& beads,
+                                    const RefineOptions& options = {}, const Progress& progress = {});
+
+// The model profile P(rho) of a blurred ball, exposed for tests.
+double blurred_ball(double rho, double radius, double sigma);
+
+}  // namespace tomodem

@@ -1,0 +1,394 @@
+// Regions to spheres: statistics, merge, split, flags; see tomodem/spheres.hpp.
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <numeric>
+#include <unordered_map>
+
+#include "tomodem/eigen.hpp"
+#include "tomodem/spheres.hpp"
+
+namespace tomodem {
+
+namespace {
+
+// Additive moments of a voxel set, in micrometres about a fixed origin.
+struct Moments {
+    double n = 0, sx = 0, sy = 0, sz = 0, sxx = 0, syy = 0, szz = 0, sxy = 0, sxz = 0, syz = 0;
+    void add(double x, double y, double z) {
+        n += 1, sx += x, sy += y, sz += z;
+        sxx += x * x, syy += y * y, szz += z * z, sxy += x * y, sxz += x * z, syz += y * z;
+    }
+    Moments& operator+=(const Moments& o) {
+        n += o.n, sx += o.sx, sy += o.sy, sz += o.sz, sxx += o.sxx, syy += o.syy, szz += o.szz;
+        sxy += o.sxy, sxz += o.sxz, syz += o.syz;
+        return *this;
+    }
+    std::array<double, 3> centroid() const { return {sx / n, sy / n, sz / n}; }
+    double aspect() const {
+        if (n < 2) return 1.0;
+        const auto c = centroid();
+        Eigen::Matrix3d C;
+        C(0, 0) = sxx / n - c[0] * c[0];
+        C(1, 1) = syy / n - c[1] * c[1];
+        C(2, 2) = szz / n - c[2] * c[2];
+        C(0, 1) = C(1, 0) = sxy / n - c[0] * c[1];
+        C(0, 2) = C(2, 0) = sxz / n - c[0] * c[2];
+        C(1, 2) = C(2, 1) = syz / n - c[1] * c[2];
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C, Eigen::EigenvaluesOnly);
+        const auto ev = es.eigenvalues();
+        return ev(0) > 1e-12 ? std::sqrt(ev(2) / ev(0)) : 99.0;
+    }
+};
+
+double r_eq(double volume) { return std::cbrt(3.0 * volume / (4.0 * std::numbers::pi)); }
+
+struct Region {
+    Moments m;
+    double max_d = 0;
+    std::array<double, 3> max_at{};
+    std::array<std::size_t, 3> lo{SIZE_MAX, SIZE_MAX, SIZE_MAX}, hi{0, 0, 0};
+    bool border = false;
+};
+
+std::vector<Region> collect(const LabelVolume& L, const Volume<float>& D, std::uint32_t count) {
+    std::vector<Region> r(std::size_t(count) + 1);
+    const Dims d = L.dims();
+    const Spacing s = L.spacing();
+    for (std::size_t k = 0; k < d.nz; ++k)
+        for (std::size_t j = 0; j < d.ny; ++j) {
+            const std::uint32_t* row = L.data() + L.index(0, j, k);
+            const float* drow = D.data() + D.index(0, j, k);
+            for (std::size_t i = 0; i < d.nx; ++i) {
+                const std::uint32_t l = row[i];
+                if (l == 0) continue;
+                Region& g = r[l];
+                const double x = (i + 0.5) * s.x, y = (j + 0.5) * s.y, z = (k + 0.5) * s.z;
+                g.m.add(x, y, z);
+                if (drow[i] > g.max_d) g.max_d = drow[i], g.max_at = {x, y, z};
+                g.lo = {std::min(g.lo[0], i), std::min(g.lo[1], j), std::min(g.lo[2], k)};
+                g.hi = {std::max(g.hi[0], i), std::max(g.hi[1], j), std::max(g.hi[2], k)};
+                if (i == 0 || j == 0 || k == 0 || i + 1 == d.nx || j + 1 == d.ny || k + 1 == d.nz) g.border = true;
+            }
+        }
+    return r;
+}
+
+RegionStats stats_of(std::uint32_t label, const Region& g, double voxel_volume) {
+    RegionStats s;
+    s.label = label;
+    s.voxels = static_cast<std::uint64_t>(g.m.n);
+    s.volume_um3 = g.m.n * voxel_volume;
+    s.centroid_um = g.m.centroid();
+    s.r_eq_um = r_eq(s.volume_um3);
+    s.aspect = g.m.aspect();
+    s.max_distance_um = g.max_d;
+    s.max_distance_at_um = g.max_at;
+    s.lo = g.lo;
+    s.hi = g.hi;
+    s.touches_border = g.border;
+    return s;
+}
+
+std::uint32_t max_label(const LabelVolume& L) {
+    std::uint32_t m = 0;
+    for (std::uint32_t v : L.values()) m = std::max(m, v);
+    return m;
+}
+
+}  // namespace
+
+std::vector<RegionStats> region_statistics(const LabelVolume& labels, const Volume<float>& dist) {
+    if (!(labels.dims() == dist.dims())) throw InvalidInput("region statistics: labels and distance map differ in size");
+    const std::uint32_t n = max_label(labels);
+    const auto r = collect(labels, dist, n);
+    const Spacing s = labels.spacing();
+    std::vector<RegionStats> out;
+    for (std::uint32_t l = 1; l <= n; ++l)
+        if (r[l].m.n > 0) out.push_back(stats_of(l, r[l], s.x * s.y * s.z));
+    return out;
+}
+
+std::vector<RegionContact> region_contacts(const LabelVolume& L) {
+    std::unordered_map<std::uint64_t, std::uint64_t> faces;
+    const Dims d = L.dims();
+    auto touch = [&](std::uint32_t a, std::uint32_t b) {
+        if (a == 0 || b == 0 || a == b) return;
+        if (a > b) std::swap(a, b);
+        ++faces[(std::uint64_t(a) << 32) | b];
+    };
+    for (std::size_t k = 0; k < d.nz; ++k)
+        for (std::size_t j = 0; j < d.ny; ++j)
+            for (std::size_t i = 0; i < d.nx; ++i) {
+                const std::uint32_t a = L(i, j, k);
+                if (a == 0) continue;
+                if (i + 1 < d.nx) touch(a, L(i + 1, j, k));
+                if (j + 1 < d.ny) touch(a, L(i, j + 1, k));
+                if (k + 1 < d.nz) touch(a, L(i, j, k + 1));
+            }
+    std::vector<RegionContact> out;
+    out.reserve(faces.size());
+    for (const auto& [key, n] : faces) out.push_back({std::uint32_t(key >> 32), std::uint32_t(key & 0xFFFFFFFFu), n});
+    std::sort(out.begin(), out.end(), [](const RegionContact& x, const RegionContact& y) {
+        return x.a != y.a ? x.a < y.a : x.b < y.b;
+    });
+    return out;
+}
+
+SphereFitResult fit_spheres(LabelVolume& labels, const Volume<float>& dist, const SphereFitOptions& opt,
+                            const Progress& progress) {
+    if (!(labels.dims() == dist.dims())) throw InvalidInput("fit spheres: labels and distance map differ in size");
+    const Dims d = labels.dims();
+    const Spacing s = labels.spacing();
+    const double vv = s.x * s.y * s.z;
+    SphereFitResult res;
+    std::uint32_t n = max_label(labels);
+    std::vector<Region> reg = collect(labels, dist, n);
+    res.report.regions = std::count_if(reg.begin() + 1, reg.end(), [](const Region& g) { return g.m.n > 0; });
+    progress.report(0.2);
+
+    // Reference bead volume: median of whole, round regions.
+    double vref = opt.reference_volume_um3;
+    if (!(vref > 0)) {
+        std::vector<double> vols;
+        for (std::uint32_t l = 1; l <= n; ++l) {
+            const Region& g = reg[l];
+            if (g.m.n < 8 || g.border || g.m.aspect() > 1.3) continue;
+            if (g.max_d < 0.6 * r_eq(g.m.n * vv)) continue;
+            vols.push_back(g.m.n * vv);
+        }
+        if (vols.empty())
+            for (std::uint32_t l = 1; l <= n; ++l)
+                if (reg[l].m.n > 0) vols.push_back(reg[l].m.n * vv);
+        if (!vols.empty()) {
+            std::nth_element(vols.begin(), vols.begin() + vols.size() / 2, vols.end());
+            vref = vols[vols.size() / 2];
+        } else {
+            vref = 1.0;
+        }
+    }
+    res.report.reference_volume_um3 = vref;
+    res.report.reference_radius_um = r_eq(vref);
+
+    // Merge over-segmentation, greedily by overlap, until nothing changes.
+    std::vector<std::uint32_t> parent(std::size_t(n) + 1);
+    std::iota(parent.begin(), parent.end(), 0u);
+    auto find = [&](std::uint32_t a) {
+        while (parent[a] != a) a = parent[a] = parent[parent[a]];
+        return a;
+    };
+    std::vector<Moments> gm(std::size_t(n) + 1);
+    std::vector<int> parts(std::size_t(n) + 1, 1);
+    std::vector<double> gmax(std::size_t(n) + 1, 0.0);
+    for (std::uint32_t l = 1; l <= n; ++l) gm[l] = reg[l].m, gmax[l] = reg[l].max_d;
+    const auto contacts = region_contacts(labels);
+    for (int round = 0; round < 8; ++round) {
+        struct Cand { double overlap; std::uint32_t a, b; };
+        std::map<std::pair<std::uint32_t, std::uint32_t>, bool> seen;
+        std::vector<Cand> cands;
+        for (const auto& c : contacts) {
+            std::uint32_t a = find(c.a), b = find(c.b);
+            if (a == b) continue;
+            if (a > b) std::swap(a, b);
+            if (!seen.emplace(std::make_pair(a, b), true).second) continue;
+            const double ra = r_eq(gm[a].n * vv), rb = r_eq(gm[b].n * vv);
+            const auto ca = gm[a].centroid(), cb = gm[b].centroid();
+            const double dd = std::hypot(ca[0] - cb[0], ca[1] - cb[1], ca[2] - cb[2]);
+            const double ov = (ra + rb - dd) / std::min(ra, rb);
+            if (ov < opt.merge_overlap) continue;
+            Moments u = gm[a];
+            u += gm[b];
+            // The union must be round, and either of a bead's volume or filled
+            // by its inscribed sphere (when the fragments set the median).
+            const bool filled = std::max(gmax[a], gmax[b]) > 0.8 * r_eq(u.n * vv);
+            if (u.aspect() > opt.merge_max_aspect || (u.n * vv > opt.under_volume_ratio * vref && !filled)) continue;
+            cands.push_back({ov, a, b});
+        }
+        if (cands.empty()) break;
+        std::sort(cands.begin(), cands.end(), [](const Cand& x, const Cand& y) {
+            return x.overlap != y.overlap ? x.overlap > y.overlap : (x.a != y.a ? x.a < y.a : x.b < y.b);
+        });
+        std::vector<uint8_t> touched(std::size_t(n) + 1, 0);
+        for (const Cand& c : cands) {
+            if (touched[c.a] || touched[c.b]) continue;  // re-evaluate next round with updated moments
+            touched[c.a] = touched[c.b] = 1;
+            parent[c.b] = c.a;
+            gm[c.a] += gm[c.b];
+            gmax[c.a] = std::max(gmax[c.a], gmax[c.b]);
+            parts[c.a] += parts[c.b];
+        }
+    }
+    progress.report(0.4);
+
+    // Relabel by group root.
+    for (auto& v : labels.values())
+        if (v) v = find(v);
+
+    // Classify groups; try to split the suspicious ones.
+    struct Out { std::uint32_t label; BeadStatus status; std::string reason; };
+    std::vector<Out> outs;
+    std::uint32_t next_label = n;
+    std::vector<Region> final_reg(std::size_t(n) + 1);
+    // Group membership lists.
+    std::vector<std::vector<std::uint32_t>> members(std::size_t(n) + 1);
+    for (std::uint32_t q = 1; q <= n; ++q)
+        if (reg[q].m.n > 0) members[find(q)].push_back(q);
+    std::vector<std::uint64_t> contact_faces(std::size_t(n) + 1, 0);
+    for (const auto& c : contacts) {
+        const std::uint32_t a = find(c.a), b = find(c.b);
+        if (a != b) contact_faces[a] += c.faces, contact_faces[b] += c.faces;
+    }
+    std::vector<Region> extra;  // regions created by splits, label next_label+1..
+    for (std::uint32_t l = 1; l <= n; ++l) {
+        if (members[l].empty() || find(l) != l) continue;
+        Region g;
+        g.m = gm[l];
+        for (std::uint32_t q : members[l]) {
+            if (reg[q].max_d > g.max_d) g.max_d = reg[q].max_d, g.max_at = reg[q].max_at;
+            for (int a = 0; a < 3; ++a) g.lo[a] = std::min(g.lo[a], reg[q].lo[a]), g.hi[a] = std::max(g.hi[a], reg[q].hi[a]);
+            g.border = g.border || reg[q].border;
+        }
+        final_reg[l] = g;
+        const double vol = g.m.n * vv, asp = g.m.aspect();
+        const bool merged = members[l].size() > 1;
+        if (!g.border && vol < opt.drop_volume_ratio * vref && contact_faces[l] == 0) {
+            ++res.report.dropped;
+            outs.push_back({l, BeadStatus::Auto, "drop"});
+            continue;
+        }
+        // Several beads in one region: too big and not a sphere (one large
+        // bead is round and its inscribed sphere nearly fills it), or far too
+        // elongated for one bead.
+        const bool round = asp < 1.25 && g.max_d > 0.8 * r_eq(vol);
+        const bool too_big = vol > opt.under_volume_ratio * vref && !round;
+        const bool too_long = asp > opt.max_aspect;
+        if ((too_big || too_long) && opt.split) {
+            // Re-flood this region alone with a smaller h.
+            const auto& lo = g.lo;
+            const auto& hi = g.hi;
+            const Dims cd{hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1};
+            Volume<float> crop(cd, s, 0.0f);
+            for (std::size_t k = 0; k < cd.nz; ++k)
+                for (std::size_t j = 0; j < cd.ny; ++j)
+                    for (std::size_t i = 0; i < cd.nx; ++i)
+                        if (labels(lo[0] + i, lo[1] + j, lo[2] + k) == l)
+                            crop(i, j, k) = dist(lo[0] + i, lo[1] + j, lo[2] + k);
+            bool done = false;
+            for (double f : {0.5, 0.25, 0.125}) {
+                WatershedOptions wo;
+                wo.h_um = opt.h_um * f;
+                const auto ws = watershed(crop, wo);
+                if (ws.count < 2) continue;
+                const auto part_regions = collect(ws.labels, crop, ws.count);
+                bool ok = true;
+                for (std::uint32_t p = 1; p <= ws.count && ok; ++p) {
+                    const double pv = part_regions[p].m.n * vv;
+                    const bool cut = g.border;  // parts of a border region may be partial beads
+                    if ((!cut && pv < 0.3 * vref) || pv < 0.1 * vref || (!cut && part_regions[p].m.aspect() > opt.max_aspect) ||
+                        pv > opt.under_volume_ratio * vref * 1.3)
+                        ok = false;
+                }
+                if (!ok) continue;
+                // Accept: part 1 keeps label l, the others get new labels.
+                std::vector<std::uint32_t> lab(ws.count + 1, 0);
+                lab[1] = l;
+                for (std::uint32_t p = 2; p <= ws.count; ++p) lab[p] = ++next_label;
+                for (std::size_t k = 0; k < cd.nz; ++k)
+                    for (std::size_t j = 0; j < cd.ny; ++j)
+                        for (std::size_t i = 0; i < cd.nx; ++i) {
+                            const std::uint32_t p = ws.labels(i, j, k);
+                            if (p) labels(lo[0] + i, lo[1] + j, lo[2] + k) = lab[p];
+                        }
+                for (std::uint32_t p = 1; p <= ws.count; ++p) {
+                    Region pr = part_regions[p];
+                    // Part moments are in crop coordinates: shift to the image.
+                    Moments m;
+                    const double ox = lo[0] * s.x, oy = lo[1] * s.y, oz = lo[2] * s.z;
+                    const Moments& q = pr.m;
+                    m.n = q.n;
+                    m.sx = q.sx + ox * q.n, m.sy = q.sy + oy * q.n, m.sz = q.sz + oz * q.n;
+                    m.sxx = q.sxx + 2 * ox * q.sx + ox * ox * q.n;
+                    m.syy = q.syy + 2 * oy * q.sy + oy * oy * q.n;
+                    m.szz = q.szz + 2 * oz * q.sz + oz * oz * q.n;
+                    m.sxy = q.sxy + ox * q.sy + oy * q.sx + ox * oy * q.n;
+                    m.sxz = q.sxz + ox * q.sz + oz * q.sx + ox * oz * q.n;
+                    m.syz = q.syz + oy * q.sz + oz * q.sy + oy * oz * q.n;
+                    pr.m = m;
+                    pr.max_at = {pr.max_at[0] + ox, pr.max_at[1] + oy, pr.max_at[2] + oz};
+                    for (int a = 0; a < 3; ++a) pr.lo[a] += lo[a], pr.hi[a] += lo[a];
+                    // Parts cut by the image border stay flagged.
+                    const bool pb = pr.lo[0] == 0 || pr.lo[1] == 0 || pr.lo[2] == 0 || pr.hi[0] + 1 == d.nx ||
+                                    pr.hi[1] + 1 == d.ny || pr.hi[2] + 1 == d.nz;
+                    pr.border = pb;
+                    const Out out{p == 1 ? l : lab[p], pb ? BeadStatus::Flagged : BeadStatus::Split, pb ? "border" : ""};
+                    if (p == 1) final_reg[l] = pr;
+                    else extra.push_back(pr);
+                    outs.push_back(out);
+                }
+                ++res.report.split;
+                done = true;
+                break;
+            }
+            if (done) continue;
+        }
+        if (g.border) {
+            outs.push_back({l, BeadStatus::Flagged, "border"});
+        } else if (too_big) {
+            outs.push_back({l, BeadStatus::Flagged, "under_segmented"});
+        } else if (vol < opt.small_volume_ratio * vref || (too_long && vol < 0.7 * vref)) {
+            outs.push_back({l, BeadStatus::Flagged, contact_faces[l] > 0 ? "bad_cut" : "small"});
+        } else if (too_long) {
+            outs.push_back({l, BeadStatus::Flagged, "aspherical"});
+        } else {
+            outs.push_back({l, merged ? BeadStatus::Merged : BeadStatus::Auto, ""});
+            if (merged) ++res.report.merged;
+        }
+    }
+    progress.report(0.8);
+
+    // Final numbering: beads in raster order of their region's first voxel.
+    final_reg.resize(std::size_t(next_label) + 1);
+    for (std::size_t e = 0; e < extra.size(); ++e) final_reg[n + 1 + e] = extra[e];
+    std::vector<const Out*> by_label(std::size_t(next_label) + 1, nullptr);
+    for (const Out& o : outs) by_label[o.label] = &o;
+    std::vector<std::uint32_t> new_id(std::size_t(next_label) + 1, 0);
+    std::uint32_t id = 0;
+    for (auto& v : labels.values()) {
+        if (!v) continue;
+        const Out* o = by_label[v];
+        if (!o || o->reason == "drop") {
+            v = 0;
+            continue;
+        }
+        if (!new_id[v]) new_id[v] = ++id;
+        v = new_id[v];
+    }
+    res.beads.resize(id);
+    res.regions.resize(id);
+    for (std::uint32_t l = 1; l <= next_label; ++l) {
+        if (!new_id[l]) continue;
+        const Out& o = *by_label[l];
+        const RegionStats st = stats_of(new_id[l], final_reg[l], vv);
+        Bead& b = res.beads[new_id[l] - 1];
+        b.id = new_id[l];
+        b.centre_um = st.centroid_um;
+        b.radius_um = st.r_eq_um;
+        b.status = o.status;
+        b.flag_reason = o.reason;
+        b.quality = st.r_eq_um > 0 ? std::min(1.0, st.max_distance_um / st.r_eq_um) : 0.0;
+        res.regions[new_id[l] - 1] = st;
+        if (o.status == BeadStatus::Flagged) {
+            ++res.report.flagged;
+            if (o.reason == "border") ++res.report.border;
+            else if (o.reason == "under_segmented") ++res.report.under_segmented;
+            else if (o.reason == "bad_cut") ++res.report.bad_cut;
+            else if (o.reason == "aspherical") ++res.report.aspherical;
+        }
+    }
+    res.report.beads = res.beads.size();
+    progress.report(1.0);
+    return res;
+}
+
+}  // namespace tomodem

@@ -1,0 +1,385 @@
+// The detection chain as one call, and its report; see tomodem/segment.hpp.
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+#include "tomodem/distance.hpp"
+#include "tomodem/segment.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace tomodem {
+
+double peak_rss_mb() {
+    std::ifstream f("/proc/self/status");
+    std::string line;
+    while (std::getline(f, line)) {
+        if (line.rfind("VmHWM:", 0) == 0) {
+            std::istringstream s(line.substr(6));
+            double kb = 0;
+            s >> kb;
+            return kb / 1024.0;
+        }
+    }
+    return 0.0;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Source {
+    Dims dims;
+    Spacing spacing;
+    // The gray image block-averaged by K, spacing set.
+    std::function<Volume<float>(int)> detection_volume;
+    // Refinement at full resolution; `detection` is the K = 1 image when it exists.
+    std::function<RefineReport(BeadList&, const RefineOptions&, const Volume<float>*, const Progress&)> refine;
+};
+
+class StageClock {
+public:
+    explicit StageClock(SegmentReport& r) : rep_(r), t0_(Clock::now()), last_(t0_) {}
+    void done(const std::string& name) {
+        const auto now = Clock::now();
+        rep_.stages.push_back({name, std::chrono::duration<double>(now - last_).count(), peak_rss_mb()});
+        last_ = now;
+        rep_.wall_s = std::chrono::duration<double>(now - t0_).count();
+        rep_.peak_rss_mb = peak_rss_mb();
+    }
+
+private:
+    SegmentReport& rep_;
+    Clock::time_point t0_, last_;
+};
+
+Spacing spacing_from(const std::optional<std::array<double, 3>>& v) {
+    const auto& a = *v;
+    for (double x : a)
+        if (!(x > 0) || !std::isfinite(x)) throw InvalidInput("--voxel-um: voxel sizes must be positive and finite");
+    return Spacing{a[0], a[1], a[2]};
+}
+
+int auto_downsample(const Dims& d) {
+    int k = 1;
+    while (double(d.count()) / (double(k) * k * k) > 100e6 && k < 16) k *= 2;
+    return k;
+}
+
+SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& progress) {
+    SegmentResult res;
+    SegmentReport& rep = res.report;
+    rep.dims = src.dims;
+    rep.spacing = src.spacing;
+    const Dims d = src.dims;
+    if (d.nx < 3 || d.ny < 3 || d.nz < 3) {
+        throw InvalidInput("segment: the image is " + std::to_string(d.nx) + " x " + std::to_string(d.ny) + " x " +
+                           std::to_string(d.nz) + " voxels; 3D bead detection needs at least 3 columns, rows and slices");
+    }
+#ifdef _OPENMP
+    if (opt.threads > 0) omp_set_num_threads(opt.threads);
+#endif
+    if (opt.downsample < 0 || opt.downsample > 16) {
+        throw InvalidInput("--downsample: must be 1..16 (0: automatic), got " + std::to_string(opt.downsample));
+    }
+    rep.downsample = opt.downsample > 0 ? opt.downsample : auto_downsample(d);
+    const int K = rep.downsample;
+    StageClock clock(rep);
+
+    Volume<float> gray = src.detection_volume(K);
+    rep.detection_dims = gray.dims();
+    if (gray.nx() < 3 || gray.ny() < 3 || gray.nz() < 3) {
+        throw InvalidInput("--downsample " + std::to_string(K) + " leaves fewer than 3 voxels along an axis");
+    }
+    clock.done(K > 1 ? "read_downsample" : "read");
+    progress.report(0.05);
+
+    PreprocessResult pre = preprocess(gray, opt.preprocess, progress.sub(0.05, 0.3, "preprocess"));
+    rep.preprocess = pre.report;
+    clock.done("preprocess");
+    // The K = 1 gray image stays for the refinement; a downsampled one is no longer needed.
+    if (K > 1 || !opt.refine) gray = Volume<float>();
+
+    const auto glass = pre.report.glass_voxels;
+    if (glass == 0) {
+        rep.notes.push_back("no glass found: no beads");
+        clock.done("done");
+        return res;
+    }
+    if (glass == pre.binary.size() || !has_background(pre.binary)) {
+        throw InvalidInput("segment: every voxel is glass after thresholding (all-glass image or threshold " +
+                           std::to_string(pre.report.threshold_per_slice.empty() ? 0.0 : pre.report.threshold_per_slice[0]) +
+                           " too low): no air separates beads");
+    }
+    const Spacing det_sp = pre.binary.spacing();
+    Volume<float> dist = distance_map(pre.binary, progress.sub(0.3, 0.4, "distance map"));
+    clock.done("distance_map");
+
+    const double R = pre.report.bead_radius_um;
+    const double vox = std::min({dist.spacing().x, dist.spacing().y, dist.spacing().z});
+    if (opt.h_um >= 0) {
+        rep.h_um = opt.h_um;
+        rep.h_overridden = true;
+    } else {
+        rep.h_um = std::max(1.0 * vox, opt.h_fraction * R);
+    }
+    WatershedOptions wo;
+    wo.h_um = rep.h_um;
+    WatershedResult ws = watershed(dist, wo, progress.sub(0.4, 0.55, "watershed"));
+    rep.watershed_regions = ws.count;
+    rep.watershed_maxima = ws.basins_opened;
+    clock.done("watershed");
+
+    SphereFitOptions fo = opt.fit;
+    fo.h_um = rep.h_um;
+    SphereFitResult fit = fit_spheres(ws.labels, dist, fo, progress.sub(0.55, 0.65, "fit spheres"));
+    rep.fit = fit.report;
+    clock.done("fit_spheres");
+    res.beads = std::move(fit.beads);
+
+    if (opt.keep_stages) {
+        res.binary = std::move(pre.binary);
+        res.distance = std::move(dist);
+        res.labels = std::move(ws.labels);
+    } else {
+        pre.binary = Volume<uint8_t>();
+        dist = Volume<float>();
+        ws.labels = LabelVolume();
+    }
+
+    if (opt.refine && !res.beads.empty()) {
+        RefineOptions ro = opt.refine_options;
+        ro.detection_voxel_um = vox;
+        ro.threads = opt.threads;
+        if (!ro.container) {
+            if (opt.preprocess.container) ro.container = opt.preprocess.container;
+            else if (pre.report.wall.found)
+                ro.container = wall_to_container(pre.report.wall, det_sp, rep.detection_dims.nz);
+        }
+        if (ro.initial_sigma_um < 0) ro.initial_sigma_um = 1.2 * std::min({src.spacing.x, src.spacing.y, src.spacing.z});
+        rep.refine = src.refine(res.beads, ro, gray.size() ? &gray : nullptr, progress.sub(0.65, 1.0, "refine"));
+        rep.refined = true;
+        clock.done("refine");
+    }
+    for (std::size_t b = 0; b < res.beads.size(); ++b) res.beads[b].id = static_cast<std::int64_t>(b + 1);
+    rep.beads = res.beads.size();
+    progress.report(1.0);
+    return res;
+}
+
+}  // namespace
+
+SegmentResult segment_file(const std::string& path, const SegmentOptions& opt, const Progress& progress) {
+    auto reader = std::make_shared<TiffSlabReader>(path);
+    const TiffStackInfo info = reader->info();
+    Source src;
+    src.dims = info.dims;
+    std::string spacing_source;
+    if (opt.voxel_um) {
+        src.spacing = spacing_from(opt.voxel_um);
+        spacing_source = "option";
+    } else if (info.has_calibration) {
+        src.spacing = info.spacing;
+        spacing_source = "tiff";
+    } else {
+        throw InvalidInput(path + ": the TIFF has no voxel size calibration; give it with --voxel-um S (or SX,SY,SZ)");
+    }
+    const Spacing sp = src.spacing;
+    src.detection_volume = [reader, sp, &progress](int K) {
+        const Dims d = reader->info().dims;
+        if (K == 1) {
+            Volume<float> v = reader->read_slab<float>(0, d.nz);
+            v.set_spacing(sp);
+            return v;
+        }
+        const Dims o{(d.nx + K - 1) / K, (d.ny + K - 1) / K, (d.nz + K - 1) / K};
+        Volume<float> out(o, Spacing{sp.x * K, sp.y * K, sp.z * K});
+        for (std::size_t kk = 0; kk < o.nz; ++kk) {
+            const std::size_t k0 = kk * K, n = std::min<std::size_t>(K, d.nz - k0);
+            Volume<float> slab = reader->read_slab<float>(k0, n);
+            slab.set_spacing(sp);
+            Volume<float> ds = downsample_mean(slab, K);
+            std::copy(ds.slice(0), ds.slice(0) + o.slice(), out.slice(kk));
+            if ((kk & 15) == 0) progress.sub(0.0, 0.05, "read").report(double(kk) / double(o.nz));
+        }
+        return out;
+    };
+    src.refine = [path, sp](BeadList& beads, const RefineOptions& ro, const Volume<float>* full, const Progress& p) {
+        if (full) return refine_beads(*full, beads, ro, p);
+        return refine_beads_from_tiff(path, sp, beads, ro, p);
+    };
+    SegmentResult r = run(src, opt, progress);
+    r.report.input = path;
+    r.report.spacing_source = spacing_source;
+    return r;
+}
+
+template <class T>
+SegmentResult segment_volume(const Volume<T>& gray, const SegmentOptions& opt, const Progress& progress) {
+    Source src;
+    src.dims = gray.dims();
+    src.spacing = opt.voxel_um ? spacing_from(opt.voxel_um) : gray.spacing();
+    const Spacing sp = src.spacing;
+    src.detection_volume = [&gray, sp](int K) {
+        Volume<float> v = downsample_mean(gray, K);
+        v.set_spacing(Spacing{sp.x * K, sp.y * K, sp.z * K});
+        return v;
+    };
+    src.refine = [&gray, sp](BeadList& beads, const RefineOptions& ro, const Volume<float>* full, const Progress& p) {
+        if (full) return refine_beads(*full, beads, ro, p);
+        if (gray.spacing() == sp) return refine_beads(gray, beads, ro, p);
+        Volume<T> g = gray;
+        g.set_spacing(sp);
+        return refine_beads(g, beads, ro, p);
+    };
+    SegmentResult r = run(src, opt, progress);
+    r.report.input = "(memory)";
+    r.report.spacing_source = opt.voxel_um ? "option" : "volume";
+    return r;
+}
+
+template SegmentResult segment_volume(const Volume<uint8_t>&, const SegmentOptions&, const Progress&);
+template SegmentResult segment_volume(const Volume<uint16_t>&, const SegmentOptions&, const Progress&);
+template SegmentResult segment_volume(const Volume<float>&, const SegmentOptions&, const Progress&);
+
+void write_labels_tiff(const std::string& path, const LabelVolume& labels) {
+    std::uint32_t mx = 0;
+    for (std::uint32_t v : labels.values()) mx = std::max(mx, v);
+    if (mx <= 65535) {
+        Volume<uint16_t> v(labels.dims(), labels.spacing());
+        std::transform(labels.values().begin(), labels.values().end(), v.values().begin(),
+                       [](std::uint32_t x) { return static_cast<uint16_t>(x); });
+        write_tiff(path, v);
+        return;
+    }
+    if (mx > (1u << 24)) {
+        throw ResourceLimit(path + ": " + std::to_string(mx) + " labels exceed 2^24, the exact range of a 32-bit float TIFF");
+    }
+    Volume<float> v(labels.dims(), labels.spacing());
+    std::transform(labels.values().begin(), labels.values().end(), v.values().begin(),
+                   [](std::uint32_t x) { return static_cast<float>(x); });
+    write_tiff(path, v);
+}
+
+LabelVolume read_labels_tiff(const std::string& path) {
+    const AnyVolume any = read_tiff(path);
+    return std::visit(
+        [&](const auto& v) {
+            LabelVolume L(v.dims(), v.spacing());
+            for (std::size_t p = 0; p < v.size(); ++p) {
+                const double x = static_cast<double>(v.data()[p]);
+                if (!(x >= 0) || x != std::floor(x) || x > double(1u << 24)) {
+                    throw InvalidInput(path + ": voxel " + std::to_string(p) + " holds " + std::to_string(x) +
+                                       ", not a label (a non-negative integer)");
+                }
+                L.data()[p] = static_cast<std::uint32_t>(x);
+            }
+            return L;
+        },
+        any);
+}
+
+void write_segment_stages(const std::string& dir, const SegmentResult& r) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw IoError(dir + ": cannot create the folder: " + ec.message());
+    if (r.binary.size()) write_tiff(dir + "/binary.tif", r.binary);
+    if (r.distance.size()) write_tiff(dir + "/distance.tif", r.distance);
+    if (r.labels.size()) write_labels_tiff(dir + "/labels.tif", r.labels);
+}
+
+nlohmann::json to_json(const PreprocessReport& r) {
+    using nlohmann::json;
+    json j;
+    j["noise_sigma_gray"] = r.noise_sigma;
+    j["denoise"] = to_string(r.denoise);
+    j["denoise_sigma_um"] = r.sigma_um;
+    j["void_level_gray"] = r.levels.void_level;
+    j["glass_level_gray"] = r.levels.glass_level;
+    j["threshold_gray"] = r.levels.threshold;
+    j["phase_separation"] = r.levels.separation;
+    j["two_phases"] = r.levels.bimodal;
+    j["glass_fraction"] = r.levels.glass_fraction;
+    j["threshold_layer_um"] = r.layer_um;
+    j["threshold_overridden"] = r.threshold_overridden;
+    if (!r.threshold_per_slice.empty()) {
+        const auto [lo, hi] = std::minmax_element(r.threshold_per_slice.begin(), r.threshold_per_slice.end());
+        j["threshold_min_gray"] = std::isfinite(*lo) ? json(*lo) : json(nullptr);
+        j["threshold_max_gray"] = std::isfinite(*hi) ? json(*hi) : json(nullptr);
+    }
+    j["container_given"] = r.container_given;
+    j["wall_found"] = r.wall.found;
+    if (r.wall.found) {
+        j["wall"] = {{"centre_slice0_vox", {r.wall.cx0, r.wall.cy0}},
+                     {"drift_vox_per_slice", {r.wall.dcx_dk, r.wall.dcy_dk}},
+                     {"inner_radius_vox", r.wall.inner_radius_vox},
+                     {"wall_level_gray", r.wall.wall_level},
+                     {"rms_vox", r.wall.rms_vox}};
+    }
+    j["wall_margin_um"] = r.wall_margin_um;
+    j["bright_exclusion_level_gray"] = r.bright_level;
+    j["residual_noise_gray"] = r.residual_noise;
+    j["bead_radius_um"] = r.bead_radius_um;
+    j["bead_radius_overridden"] = r.bead_radius_overridden;
+    j["opened_voxels"] = r.opened_voxels;
+    j["splashes_removed"] = r.splashes_removed;
+    j["splash_voxels"] = r.splash_voxels;
+    j["bubbles_filled"] = r.bubbles_filled;
+    j["bubble_voxels"] = r.bubble_voxels;
+    j["inside_voxels"] = r.inside_voxels;
+    j["glass_voxels"] = r.glass_voxels;
+    j["notes"] = r.notes;
+    return j;
+}
+
+nlohmann::json to_json(const SphereFitReport& r) {
+    return {{"regions", r.regions},           {"beads", r.beads},
+            {"merged", r.merged},             {"split", r.split},
+            {"flagged", r.flagged},           {"dropped", r.dropped},
+            {"flagged_border", r.border},     {"flagged_under_segmented", r.under_segmented},
+            {"flagged_bad_cut", r.bad_cut},   {"flagged_aspherical", r.aspherical},
+            {"reference_volume_um3", r.reference_volume_um3}, {"reference_radius_um", r.reference_radius_um}};
+}
+
+nlohmann::json to_json(const RefineReport& r) {
+    return {{"refined", r.refined},           {"failed", r.failed},
+            {"mean_shift_um", r.mean_shift_um}, {"mean_radius_change_um", r.mean_dr_um},
+            {"mean_edge_sigma_um", r.mean_sigma_um}, {"mean_fringe_relative", r.mean_fringe},
+            {"mean_contrast_gray", r.mean_contrast}, {"slabs_read", r.slabs_read}};
+}
+
+nlohmann::json to_json(const SegmentReport& r) {
+    using nlohmann::json;
+    json j;
+    j["input"] = r.input;
+    j["dims"] = {r.dims.nx, r.dims.ny, r.dims.nz};
+    j["voxel_um"] = {r.spacing.x, r.spacing.y, r.spacing.z};
+    j["voxel_source"] = r.spacing_source;
+    j["downsample"] = r.downsample;
+    j["detection_dims"] = {r.detection_dims.nx, r.detection_dims.ny, r.detection_dims.nz};
+    j["estimates"] = to_json(r.preprocess);
+    j["estimates"]["watershed_h_um"] = r.h_um;
+    j["estimates"]["watershed_h_overridden"] = r.h_overridden;
+    j["watershed"] = {{"regions", r.watershed_regions}, {"maxima", r.watershed_maxima}};
+    j["counts"] = to_json(r.fit);
+    j["counts"]["found"] = r.beads;
+    j["refined"] = r.refined;
+    if (r.refined) j["refine"] = to_json(r.refine);
+    json st = json::array();
+    for (const auto& s : r.stages) st.push_back({{"stage", s.name}, {"wall_s", s.wall_s}, {"peak_rss_mb", s.peak_rss_mb}});
+    j["stages"] = st;
+    j["wall_s"] = r.wall_s;
+    j["peak_rss_mb"] = r.peak_rss_mb;
+    j["notes"] = r.notes;
+    return j;
+}
+
+}  // namespace tomodem

@@ -1,0 +1,138 @@
+// Regions to spheres: statistics, merge of over-segmentation, split of
+// under-segmentation, and the refinement model.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "spheres/synthetic.hpp"
+#include "tomodem/distance.hpp"
+#include "tomodem/spheres.hpp"
+
+namespace tomodem {
+namespace {
+
+LabelVolume ball_labels(Dims d, double cx, double cy, double cz, double r, std::uint32_t label, Spacing s = {}) {
+    LabelVolume L(d, s, 0u);
+    for (std::size_t k = 0; k < d.nz; ++k)
+        for (std::size_t j = 0; j < d.ny; ++j)
+            for (std::size_t i = 0; i < d.nx; ++i)
+                if (std::hypot(i + 0.5 - cx, j + 0.5 - cy, k + 0.5 - cz) <= r) L(i, j, k) = label;
+    return L;
+}
+
+Volume<float> distance_of(const LabelVolume& L) {
+    Volume<uint8_t> b(L.dims(), L.spacing());
+    for (std::size_t p = 0; p < L.size(); ++p) b.data()[p] = L.data()[p] ? 255 : 0;
+    return distance_map(b);
+}
+
+TEST(RegionStatistics, BallGivesVolumeEquivalentRadiusAndCentroid) {
+    const auto L = ball_labels(Dims{30, 30, 30}, 15.2, 14.7, 15.0, 10.0, 1, Spacing{2, 2, 2});
+    const auto st = region_statistics(L, distance_of(L));
+    ASSERT_EQ(st.size(), 1u);
+    EXPECT_NEAR(st[0].r_eq_um, 20.0, 0.2);  // 1 %
+    EXPECT_NEAR(st[0].centroid_um[0], 30.4, 0.1);
+    EXPECT_NEAR(st[0].centroid_um[1], 29.4, 0.1);
+    EXPECT_NEAR(st[0].aspect, 1.0, 0.02);
+    EXPECT_NEAR(st[0].max_distance_um, 20.0, 2.1);
+    EXPECT_FALSE(st[0].touches_border);
+}
+
+TEST(FitSpheres, MergesTwoHalvesOfOneBead) {
+    auto L = ball_labels(Dims{30, 30, 30}, 15, 15, 15, 10, 1);
+    for (std::size_t k = 15; k < 30; ++k)
+        for (std::size_t j = 0; j < 30; ++j)
+            for (std::size_t i = 0; i < 30; ++i)
+                if (L(i, j, k)) L(i, j, k) = 2;
+    const auto d = distance_of(L);
+    const auto r = fit_spheres(L, d, {.h_um = 3});
+    ASSERT_EQ(r.beads.size(), 1u);
+    EXPECT_EQ(r.beads[0].status, BeadStatus::Merged);
+    EXPECT_NEAR(r.beads[0].radius_um, 10.0, 0.1);
+    EXPECT_NEAR(r.beads[0].centre_um[2], 15.0, 0.05);
+    EXPECT_EQ(r.report.merged, 1u);
+}
+
+TEST(FitSpheres, SplitsTwoBeadsLabelledAsOne) {
+    // Two balls whose neck is shallower than the h that made the labels.
+    const Dims d{48, 28, 28};
+    auto L = ball_labels(d, 16, 14, 14, 9, 1);
+    const auto R = ball_labels(d, 31, 14, 14, 9, 1);
+    for (std::size_t p = 0; p < L.size(); ++p) L.data()[p] |= R.data()[p];
+    const auto dist = distance_of(L);
+    SphereFitOptions o;
+    o.h_um = 8;
+    o.reference_volume_um3 = 4.0 / 3.0 * std::numbers::pi * 729;
+    const auto r = fit_spheres(L, dist, o);
+    ASSERT_EQ(r.beads.size(), 2u);
+    for (const Bead& b : r.beads) {
+        EXPECT_EQ(b.status, BeadStatus::Split);
+        EXPECT_NEAR(b.radius_um, 9.0, 0.6);
+    }
+    EXPECT_NEAR(std::min(r.beads[0].centre_um[0], r.beads[1].centre_um[0]), 16.0, 0.8);
+    EXPECT_EQ(r.report.split, 1u);
+}
+
+TEST(FitSpheres, FlagsWhatItCannotSplit) {
+    // A long rod is neither one bead nor several.
+    LabelVolume L(Dims{50, 12, 12}, Spacing{}, 0u);
+    for (std::size_t k = 3; k < 9; ++k)
+        for (std::size_t j = 3; j < 9; ++j)
+            for (std::size_t i = 3; i < 47; ++i) L(i, j, k) = 1;
+    SphereFitOptions o;
+    o.h_um = 2;
+    o.reference_volume_um3 = 500;  // the rod holds three beads' volume
+    const auto r = fit_spheres(L, distance_of(L), o);
+    ASSERT_EQ(r.beads.size(), 1u);
+    EXPECT_EQ(r.beads[0].status, BeadStatus::Flagged);
+    EXPECT_EQ(r.beads[0].flag_reason, "under_segmented");
+}
+
+TEST(BlurredBall, HoldsTheBallVolumeAndHalfLevelShift) {
+    // Integral of the blurred indicator over space is the ball's volume.
+    const double R = 10, s = 1.5;
+    double vol = 0;
+    for (double rho = 0.0005; rho < 20; rho += 0.001) vol += 4 * std::numbers::pi * rho * rho * blurred_ball(rho, R, s) * 0.001;
+    EXPECT_NEAR(vol, 4.0 / 3.0 * std::numbers::pi * R * R * R, 0.5);
+    // The 50 % level of a blurred sphere lies s^2/R inside its surface.
+    EXPECT_NEAR(blurred_ball(R - s * s / R, R, s), 0.5, 0.003);
+}
+
+TEST(Refine, StreamingFromTiffEqualsInMemory) {
+    testing::SynthOptions o;
+    o.nx = o.ny = 40;
+    o.nz = 64;
+    o.fringe = 10;
+    std::vector<testing::SynthBead> t{{12, 12, 14, 8}, {28, 27, 15, 8.5}, {20, 20, 40, 9}, {12, 28, 50, 7.5}};
+    auto g = testing::to_u8(testing::render(t, o, 4.0));
+    BeadList beads;
+    for (std::size_t i = 0; i < t.size(); ++i)
+        beads.push_back(Bead{static_cast<std::int64_t>(i + 1), {4 * t[i].x + 2, 4 * t[i].y - 1.5, 4 * t[i].z + 1}, 4 * t[i].r + 2});
+    const std::string path = std::string(TOMODEM_BINARY_DIR) + "/refine_stream_test.tif";
+    write_tiff(path, g);
+    BeadList a = beads, b = beads;
+    RefineOptions ro;
+    ro.detection_voxel_um = 8;
+    const auto ra = refine_beads(g, a, ro);
+    ro.slab_memory_mb = 0.05;  // a window of a few slices: several slabs
+    const auto rb = refine_beads_from_tiff(path, g.spacing(), b, ro);
+    EXPECT_EQ(ra.refined, 4u);
+    EXPECT_GT(rb.slabs_read, 1u);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].centre_um, b[i].centre_um);
+        EXPECT_EQ(a[i].radius_um, b[i].radius_um);
+        EXPECT_NEAR(a[i].radius_um, 4 * t[i].r, 0.25 * 4);
+        EXPECT_NEAR(a[i].centre_um[0], 4 * t[i].x, 0.3 * 4);
+    }
+    std::remove(path.c_str());
+}
+
+TEST(Refine, RejectsBadBeads) {
+    Volume<uint8_t> g(Dims{10, 10, 10}, Spacing{}, 145);
+    BeadList b{Bead{1, {5, 5, 5}, -1.0}};
+    EXPECT_THROW(refine_beads(g, b), InvalidInput);
+}
+
+}  // namespace
+}  // namespace tomodem

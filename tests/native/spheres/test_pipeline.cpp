@@ -1,0 +1,281 @@
+// The detection chain on small synthetic tomographs with known beads: each
+// hard case of issue 4 gives the right answer or a clear error.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include "spheres/synthetic.hpp"
+#include "tomodem/segment.hpp"
+
+namespace tomodem {
+namespace {
+
+using testing::render;
+using testing::SynthBead;
+using testing::SynthOptions;
+
+struct Match {
+    int found = 0, missed = 0, extra = 0;
+    double rms_c = 0, rms_r = 0, bias_r = 0, max_c = 0;
+};
+
+// Pairs every truth bead with the nearest detected centre (within half a radius).
+Match match(const std::vector<SynthBead>& truth, const BeadList& got, double vox = 1.0) {
+    Match m;
+    std::vector<int> used(got.size(), 0);
+    for (const auto& t : truth) {
+        int best = -1;
+        double bd = 1e30;
+        for (std::size_t g = 0; g < got.size(); ++g) {
+            const double d = std::hypot(got[g].centre_um[0] / vox - t.x, got[g].centre_um[1] / vox - t.y,
+                                        got[g].centre_um[2] / vox - t.z);
+            if (d < bd) bd = d, best = static_cast<int>(g);
+        }
+        const double req = t.r * std::cbrt(t.ax * t.ay * t.az);
+        if (best < 0 || bd > 0.5 * req) {
+            ++m.missed;
+            continue;
+        }
+        used[best] = 1;
+        ++m.found;
+        const double dr = got[best].radius_um / vox - req;
+        m.rms_c += bd * bd;
+        m.rms_r += dr * dr;
+        m.bias_r += dr;
+        m.max_c = std::max(m.max_c, bd);
+    }
+    for (int u : used) m.extra += !u;
+    if (m.found) {
+        m.rms_c = std::sqrt(m.rms_c / m.found);
+        m.rms_r = std::sqrt(m.rms_r / m.found);
+        m.bias_r /= m.found;
+    }
+    std::printf("found %d missed %d extra %d | centre rms %.4f max %.4f | radius rms %.4f bias %+.4f (voxels)\n",
+                m.found, m.missed, m.extra, m.rms_c, m.max_c, m.rms_r, m.bias_r);
+    return m;
+}
+
+// A small packing: a 2 x 2 x 2 lattice of touching beads of radius ~9 voxels.
+std::vector<SynthBead> lattice(double r, double gap, std::size_t n, double jitter_seed = 1) {
+    std::vector<SynthBead> b;
+    std::mt19937 rng(static_cast<unsigned>(jitter_seed));
+    std::uniform_real_distribution<double> U(-0.5, 0.5);
+    const double step = 2 * r + gap;
+    for (int k = 0; k < 2; ++k)
+        for (int j = 0; j < 2; ++j)
+            for (int i = 0; i < 2; ++i)
+                b.push_back({n / 2.0 + (i - 0.5) * step + U(rng), n / 2.0 + (j - 0.5) * step + U(rng),
+                             n / 2.0 + (k - 0.5) * step + U(rng), r + 0.6 * U(rng)});
+    return b;
+}
+
+TEST(Segment, FindsEveryBeadOfATouchingLatticeAtPaperNoise) {
+    SynthOptions o;
+    o.nx = o.ny = o.nz = 48;
+    o.fringe = 18;
+    const auto truth = lattice(9.5, 0.3, 48);
+    const auto g = render(truth, o);
+    SegmentOptions so;
+    const auto r = segment_volume(g, so);
+    const Match m = match(truth, r.beads);
+    EXPECT_EQ(m.found, 8);
+    EXPECT_EQ(m.extra, 0);
+    // Noise 14 on a contrast of 15 at R = 9.5: the Cramer-Rao bound of the
+    // centre is about 0.1 voxel per axis; require 0.25 voxel.
+    EXPECT_LT(m.rms_c, 0.25);
+    EXPECT_LT(std::abs(m.bias_r), 0.1);
+}
+
+}  // namespace
+}  // namespace tomodem
+
+namespace tomodem {
+namespace {
+
+SegmentResult run(const Volume<float>& g, SegmentOptions so = {}) { return segment_volume(g, so); }
+
+TEST(Segment, BeadsTouchingOverAWideContactAreTwoBeads) {
+    SynthOptions o;
+    o.nx = 56, o.ny = o.nz = 36;
+    // Centres 15 voxels apart, radius 9.5: the contact disk has radius 5.5.
+    const std::vector<SynthBead> truth{{20.5, 18, 18, 9.5}, {35.5, 18.3, 18, 9.5}};
+    const auto r = run(render(truth, o));
+    const Match m = match(truth, r.beads);
+    EXPECT_EQ(m.found, 2);
+    EXPECT_EQ(m.extra, 0);
+    EXPECT_LT(m.rms_c, 0.3);
+    EXPECT_LT(m.rms_r, 0.3);
+}
+
+TEST(Segment, BeadTouchingTheWallIsFoundAndFittedWithoutTheWall) {
+    SynthOptions o;
+    o.nx = o.ny = 72;
+    o.nz = 40;
+    o.wall_r = 30;
+    o.wall_thickness = 5;
+    o.fringe = 18;
+    // The first bead touches the wall (centre 21 from the axis, radius 9).
+    const std::vector<SynthBead> truth{{36 - 21, 36, 20, 9}, {40, 38, 20, 9.5}};
+    const auto r = run(render(truth, o));
+    ASSERT_TRUE(r.report.preprocess.wall.found);
+    const Match m = match(truth, r.beads);
+    EXPECT_EQ(m.found, 2);
+    EXPECT_EQ(m.extra, 0);
+    EXPECT_LT(m.max_c, 0.35);
+    EXPECT_LT(m.rms_r, 0.25);
+}
+
+TEST(Segment, BeadCutByTheBorderIsKeptFlaggedAndRefined) {
+    SynthOptions o;
+    o.nx = o.ny = o.nz = 40;
+    o.noise = 8;
+    const std::vector<SynthBead> truth{{4.0, 20, 20, 10}, {26, 20, 20, 9}};
+    const auto r = run(render(truth, o));
+    const Match m = match(truth, r.beads);
+    EXPECT_EQ(m.found, 2);
+    int border = 0;
+    for (const Bead& b : r.beads) {
+        if (b.status == BeadStatus::Flagged && b.flag_reason == "border") {
+            ++border;
+            // Six tenths of the bead are outside the image; the visible surface still fits.
+            EXPECT_NEAR(b.centre_um[0], 4.0, 0.4);
+            EXPECT_NEAR(b.radius_um, 10.0, 0.4);
+        }
+    }
+    EXPECT_EQ(border, 1);
+    EXPECT_EQ(r.report.fit.border, 1u);
+}
+
+TEST(Segment, BeadWithALargeBubbleIsOneBeadOfItsOuterRadius) {
+    SynthOptions o;
+    o.nx = o.ny = o.nz = 40;
+    std::vector<SynthBead> truth{{20, 20, 20, 11}};
+    truth[0].bubble_r = 6;  // 16% of the volume
+    truth[0].bubble_off = {1.5, -1, 0};
+    const auto r = run(render(truth, o));
+    ASSERT_EQ(r.beads.size(), 1u);
+    EXPECT_NEAR(r.beads[0].radius_um, 11.0, 0.3);
+    EXPECT_NEAR(r.beads[0].centre_um[0], 20.0, 0.3);
+    EXPECT_EQ(r.beads[0].status, BeadStatus::Auto);
+}
+
+TEST(Segment, AsphericalBeadIsOneBeadAtItsCentroid) {
+    SynthOptions o;
+    o.nx = o.ny = 40;
+    o.nz = 48;
+    SynthBead e{20, 20, 24, 9};
+    e.az = 1.3;  // prolate, axis ratio 1.3 as the phantom's
+    const auto r = run(render({e}, o));
+    ASSERT_EQ(r.beads.size(), 1u);
+    const double req = 9 * std::cbrt(1.3);
+    EXPECT_NEAR(r.beads[0].centre_um[2], 24.0, 0.5);
+    // The sphere fit of an ellipsoid lies between its semi-axes, near r_eq.
+    EXPECT_NEAR(r.beads[0].radius_um, req, 0.06 * req);
+}
+
+TEST(Segment, EmptyVolumeGivesNoBeads) {
+    SynthOptions o;
+    o.nx = o.ny = o.nz = 32;
+    const auto r = run(render({}, o));
+    EXPECT_TRUE(r.beads.empty());
+    EXPECT_FALSE(r.report.notes.empty());
+}
+
+TEST(Segment, AllGlassVolumeGivesNoBeadsOrAClearError) {
+    SynthOptions o;
+    o.nx = o.ny = o.nz = 32;
+    o.void_level = 160;
+    const auto g = render({}, o);
+    EXPECT_TRUE(run(g).beads.empty());  // one phase: nothing to separate
+    SegmentOptions so;
+    so.preprocess.threshold = 100;  // forced: everything is glass
+    try {
+        run(g, so);
+        FAIL() << "expected InvalidInput";
+    } catch (const InvalidInput& e) {
+        EXPECT_NE(std::string(e.what()).find("all-glass"), std::string::npos) << e.what();
+    }
+}
+
+TEST(Segment, OneSliceVolumeIsRefusedWithAClearMessage) {
+    Volume<uint8_t> v(Dims{40, 40, 1}, Spacing{4, 4, 4}, 150);
+    try {
+        segment_volume(v, {});
+        FAIL() << "expected InvalidInput";
+    } catch (const InvalidInput& e) {
+        EXPECT_NE(std::string(e.what()).find("3 columns, rows and slices"), std::string::npos) << e.what();
+    }
+}
+
+TEST(Segment, SixteenBitInputGivesTheSameBeads) {
+    SynthOptions o;
+    o.nx = o.ny = o.nz = 44;
+    const auto truth = lattice(9, 0.4, 44, 3);
+    const auto g = render(truth, o);
+    Volume<uint16_t> g16(g.dims(), Spacing{4, 4, 4});
+    for (std::size_t p = 0; p < g.size(); ++p)
+        g16.data()[p] = static_cast<uint16_t>(std::clamp(std::lround(g.data()[p] * 256.0), 0L, 65535L));
+    const auto r = segment_volume(g16, {});
+    const Match m = match(truth, r.beads, 4.0);
+    EXPECT_EQ(m.found, 8);
+    EXPECT_EQ(m.extra, 0);
+    EXPECT_LT(m.rms_c, 0.25);
+    EXPECT_LT(m.rms_r, 0.2);
+}
+
+TEST(Segment, SameBeadsWithOneOrTwoThreadsAndWithoutRefinementOnlyCoarser) {
+    SynthOptions o;
+    o.nx = o.ny = o.nz = 44;
+    const auto truth = lattice(9, 0.4, 44, 5);
+    const auto g = render(truth, o);
+    SegmentOptions a, b, c;
+    a.threads = 1;
+    b.threads = 2;
+    c.refine = false;
+    const auto ra = run(g, a), rb = run(g, b), rc = run(g, c);
+    ASSERT_EQ(ra.beads.size(), rb.beads.size());
+    for (std::size_t i = 0; i < ra.beads.size(); ++i) {
+        EXPECT_EQ(ra.beads[i].centre_um, rb.beads[i].centre_um);
+        EXPECT_EQ(ra.beads[i].radius_um, rb.beads[i].radius_um);
+    }
+    const Match refined = match(truth, ra.beads), coarse = match(truth, rc.beads);
+    EXPECT_EQ(coarse.found, 8);
+    EXPECT_LT(refined.rms_c, coarse.rms_c);
+    EXPECT_LT(refined.rms_r, coarse.rms_r);
+}
+
+TEST(Segment, DownsampledDetectionRefinedAtFullResolution) {
+    SynthOptions o;
+    o.nx = o.ny = o.nz = 48;
+    o.fringe = 18;
+    const auto truth = lattice(10, 0.3, 48, 9);
+    SegmentOptions so;
+    so.downsample = 2;
+    const auto r = run(render(truth, o), so);
+    EXPECT_EQ(r.report.downsample, 2);
+    const Match m = match(truth, r.beads);
+    EXPECT_EQ(m.found, 8);
+    EXPECT_EQ(m.extra, 0);
+    EXPECT_LT(m.rms_c, 0.25);
+    EXPECT_LT(std::abs(m.bias_r), 0.1);
+}
+
+TEST(Segment, ReportHoldsCountsEstimatesAndStages) {
+    SynthOptions o;
+    o.nx = o.ny = o.nz = 40;
+    const auto r = run(render(lattice(8.5, 0.5, 40), o));
+    const auto j = to_json(r.report);
+    EXPECT_EQ(j["counts"]["found"], r.beads.size());
+    for (const char* k : {"noise_sigma_gray", "denoise_sigma_um", "threshold_gray", "bead_radius_um", "watershed_h_um"})
+        EXPECT_TRUE(j["estimates"].contains(k)) << k;
+    EXPECT_NEAR(j["estimates"]["noise_sigma_gray"].get<double>(), 14.0, 1.0);
+    EXPECT_NEAR(j["estimates"]["bead_radius_um"].get<double>(), 8.5, 1.5);
+    std::set<std::string> stages;
+    for (const auto& s : j["stages"]) stages.insert(s["stage"].get<std::string>());
+    for (const char* s : {"preprocess", "distance_map", "watershed", "fit_spheres", "refine"}) EXPECT_TRUE(stages.count(s)) << s;
+}
+
+}  // namespace
+}  // namespace tomodem
