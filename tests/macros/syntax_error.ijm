@@ -1,0 +1,4 @@
+// Must fail: a syntax error.
+print("start");
+x = ;
+print("not reached");
