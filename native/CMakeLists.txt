@@ -66,6 +66,9 @@ tomodem_concern(spheres volume io distance watershed preprocess container)
 tomodem_concern(phantom volume io container dem)
 tomodem_concern(analysis io container dem spheres volume plot)
 
+# sqrt without the errno branch in the contact loop (nothing there reads errno).
+target_compile_options(tomodem_dem PRIVATE -fno-math-errno)
+
 # Everything, for the final binaries.
 add_library(tomodem_all INTERFACE)
 target_link_libraries(tomodem_all INTERFACE "$<LINK_GROUP:RESCAN,${TOMODEM_CONCERNS}>")

@@ -12,11 +12,19 @@
 
 namespace tomodem {
 
+// Which optional columns a writer includes. By default each appears only
+// when some bead uses it; a simulation writes its state columns always
+// (CONTRACT.md: velocities and `fixed` are what a simulation writes back).
+struct BeadCsvColumns {
+    bool motion = false;  // vx_um_s..wz_rad_s even when all are zero
+    bool fixed = false;   // fixed even when no bead is fixed
+};
+
 BeadList read_beads_csv(const std::string& path);
 // Parses CSV text; `name` is used in messages ("beads.csv line 12: ...").
 BeadList parse_beads_csv(const std::string& text, const std::string& name);
-void write_beads_csv(const std::string& path, const BeadList& beads);
-std::string format_beads_csv(const BeadList& beads);
+void write_beads_csv(const std::string& path, const BeadList& beads, const BeadCsvColumns& columns = {});
+std::string format_beads_csv(const BeadList& beads, const BeadCsvColumns& columns = {});
 
 Container read_container_json(const std::string& path);
 Container parse_container_json(const std::string& text, const std::string& name);

@@ -1,7 +1,6 @@
 // The DEM time loop (docs/dem.md): neighbour list with a skin, per-contact
 // impulses computed in parallel into per-contact slots, then gathered per bead
 // in a fixed order, so results do not depend on the thread count.
-#pragma GCC optimize("no-math-errno")  // sqrt without the errno branch (nothing here reads errno)
 #include <omp.h>
 
 #include <algorithm>
@@ -134,6 +133,10 @@ struct PairSlot {
     int i, j;
     V3 xi;      // tangential spring (m), history of the contact
     V3 j_prev;  // its impulse on i over the previous step (N s)
+    // Constant while the list lives (fixed flags change only with a rebuild).
+    double rsum = 0.0;  // r_i + r_j (m)
+    double rmin = 0.0;  // min(r_i, r_j) (m)
+    double meff = 0.0;  // 1 / (1/m_i + 1/m_j), an immobilised bead counting as infinite
 };
 struct WallSlot {
     int i, wall;
@@ -143,6 +146,9 @@ struct WallSlot {
 struct Impulse {
     V3 J, P, Ti, Tj;  // on bead i: velocity impulse (N s), position impulse (N s^2); torque impulses (N m s)
     double overlap_rel;
+};
+struct BeadSum {
+    V3 J{0, 0, 0}, P{0, 0, 0}, T{0, 0, 0};
 };
 
 class Engine {
@@ -182,6 +188,8 @@ private:
     bool active(int i) const { return alive_[i] && !fixed_[i]; }
     void rebuild();
     void step();
+    bool pair_impulse(PairSlot& p, Impulse& out, double& max_ov) const;
+    bool wall_impulse(WallSlot& p, Impulse& out, double& max_ov) const;
     double max_overlap_rel(bool include_fixed_pairs) const;
     EnergySample energies() const;
     BeadList bead_list() const;
@@ -205,6 +213,8 @@ private:
     std::vector<PairSlot> pairs_;
     std::vector<WallSlot> wall_pairs_;
     std::vector<Impulse> pair_out_, wall_out_;
+    std::vector<BeadSum> acc_;  // per-bead sums of the one-thread path
+    std::vector<int> free_;     // free beads present, in index order
     // Per bead, the contacts touching it in a fixed order (CSR): pair index,
     // negated-minus-one when the bead is j.
     std::vector<int> adj_start_, adj_;
@@ -212,6 +222,7 @@ private:
     bool need_rebuild_ = true;
     std::int64_t active_count_ = 0;  // free beads present, counted at rebuild
     double acc_bound_ = 1e300;       // bound on bead accelerations (m/s^2), from the last step
+    double reach_ = 0.0;             // bound on how far a pair can close within a step (m)
     double step_max_overlap_ = 0.0, step_max_speed_ = 0.0, step_max_disp_ = 0.0;
     double removed_energy_ = 0.0;
 };
@@ -325,8 +336,16 @@ void Engine::rebuild() {
     pair_out_.resize(pairs_.size());
     wall_out_.resize(wall_pairs_.size());
     for (int i = 0; i < n; ++i) x0_[i] = x_[i];
-    active_count_ = 0;
-    for (int i = 0; i < n; ++i) active_count_ += active(i);
+    free_.clear();
+    for (int i = 0; i < n; ++i) {
+        if (active(i)) free_.push_back(i);
+    }
+    active_count_ = static_cast<std::int64_t>(free_.size());
+    for (PairSlot& p : pairs_) {
+        p.rsum = r_[p.i] + r_[p.j];
+        p.rmin = std::min(r_[p.i], r_[p.j]);
+        p.meff = 1.0 / ((fixed_[p.i] ? 0.0 : inv_m_[p.i]) + (fixed_[p.j] ? 0.0 : inv_m_[p.j]));
+    }
     need_rebuild_ = false;
 }
 
@@ -352,132 +371,179 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
     return ft;
 }
 
+// One pair's impulses over the step (docs/dem.md, "Integration"); false when
+// the pair does not touch within the step (its history is then cleared).
+inline bool Engine::pair_impulse(PairSlot& p, Impulse& out, double& max_ov) const {
+    const double dt = dt_;
+    const int i = p.i, j = p.j;
+    const V3 d = x_[i] - x_[j];
+    const double d2 = dot(d, d), reach = p.rsum + reach_;
+    if (d2 > reach * reach) {  // farther apart than any closing within the step
+        p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
+        return false;
+    }
+    const double dist = std::sqrt(d2);
+    const V3 n = (1.0 / dist) * d;  // from j to i
+    const double ov = p.rsum - dist;
+    const V3 vrel = v_[i] - v_[j];
+    const double vn = dot(vrel, n);
+    if (ov < 0.0 && ov - vn * dt + 0.5 * dt * dt * (2.0 * acc_bound_ + dot(vrel, vrel) / dist) < 0.0) {
+        // Apart, and cannot touch within this step.
+        p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
+        return false;
+    }
+    // External acceleration of each bead: gravity and the bead's other
+    // contacts, at their previous step's mean force. With it a pack at
+    // rest is an exact fixed point (each contact balances the rest).
+    const V3 ai = fixed_[i] ? V3{0, 0, 0} : g_ + (inv_m_[i] / dt) * (jtot_[i] - p.j_prev);
+    const V3 aj = fixed_[j] ? V3{0, 0, 0} : g_ + (inv_m_[j] / dt) * (jtot_[j] + p.j_prev);
+    const V3 arel = ai - aj;
+    // The pair's separation also curves by its tangential motion
+    // (|v_t|^2 / distance), which keeps the free-flight part second order.
+    const double vt2 = std::max(0.0, dot(vrel, vrel) - vn * vn);
+    const dem::NormalStep s = prop_.step(ov, -vn, -dot(arel, n) - vt2 / dist);
+    if (s.time_in_contact <= 0.0) {
+        p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
+        return false;
+    }
+    const double meff = p.meff;
+    const double Jn = meff * s.j_per_m, Pn = meff * s.p_per_m;
+    // The normal turns during the step: apply the impulse along the
+    // normal at mid-step (free flight), second order like the rest.
+    const V3 dm = d + (0.5 * dt) * vrel;
+    const V3 nm = (1.0 / norm(dm)) * dm;
+    V3 ft{0, 0, 0};
+    if (mu_ > 0.0) {
+        const V3 u = vrel - cross(r_[i] * w_[i] + r_[j] * w_[j], n);
+        ft = tangential_force(p.xi, n, u, s.time_in_contact, Jn / dt, 2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
+    }
+    const V3 nxf = cross(n, ft);
+    out.J = Jn * nm + dt * ft;
+    out.P = Pn * nm + 0.5 * dt * dt * ft;
+    out.Ti = (-r_[i] * dt) * nxf;
+    out.Tj = (-r_[j] * dt) * nxf;
+    p.j_prev = out.J;
+    out.overlap_rel = ov / p.rmin;
+    max_ov = std::max(max_ov, out.overlap_rel);
+    return true;
+}
+
+// One wall contact's impulses over the step; false when not touching.
+inline bool Engine::wall_impulse(WallSlot& p, Impulse& out, double& max_ov) const {
+    const double dt = dt_;
+    const int i = p.i;
+    const dem::WallContact c = walls_.contact(p.wall, x_[i], r_[i]);
+    const V3& n = c.normal;
+    double curve = 0.0;
+    if (c.curvature != 0.0) {
+        const V3 vt = v_[i] - dot(v_[i], n) * n - dot(v_[i], c.along) * c.along;
+        curve = c.curvature * dot(vt, vt);
+    }
+    const V3 ai = g_ + (inv_m_[i] / dt) * (jtot_[i] - p.j_prev);
+    const dem::NormalStep s = prop_.step(c.overlap, -dot(v_[i], n), -dot(ai, n) + curve);
+    if (s.time_in_contact <= 0.0) {
+        p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
+        return false;
+    }
+    const double meff = mass_[i];
+    const double Jn = meff * s.j_per_m, Pn = meff * s.p_per_m;
+    const V3 nm = c.curvature != 0.0 ? walls_.contact(p.wall, x_[i] + (0.5 * dt) * v_[i], r_[i]).normal : n;
+    V3 ft{0, 0, 0};
+    if (mu_ > 0.0) {
+        const V3 u = v_[i] - cross(r_[i] * w_[i], n);
+        ft = tangential_force(p.xi, n, u, s.time_in_contact, Jn / dt, 2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
+    }
+    out.J = Jn * nm + dt * ft;
+    out.P = Pn * nm + 0.5 * dt * dt * ft;
+    out.Ti = (-r_[i] * dt) * cross(n, ft);
+    out.Tj = {0, 0, 0};
+    p.j_prev = out.J;
+    out.overlap_rel = c.overlap / r_[i];
+    max_ov = std::max(max_ov, out.overlap_rel);
+    return true;
+}
+
 void Engine::step() {
     const int np = static_cast<int>(pairs_.size()), nw = static_cast<int>(wall_pairs_.size());
     const int n = static_cast<int>(x_.size());
     const double dt = dt_;
     const V3 gdt = dt * g_, gdt2 = (0.5 * dt * dt) * g_;
     double max_ov = 0.0, max_ov_wall = 0.0, max_v2 = 0.0, max_d2 = 0.0, max_a2 = dot(g_, g_);
-#pragma omp parallel num_threads(threads_) if (np + nw >= opt_.parallel_min_contacts)
-    {
-#pragma omp for schedule(static) reduction(max : max_ov) nowait
+    // No pair can close more than this within the step: both beads at the
+    // largest speed, plus the largest external acceleration the propagator
+    // may be given (a no-contact verdict here is the propagator's own).
+    reach_ = 2.0 * step_max_speed_ * dt + 0.5 * dt * dt * 2.0 * acc_bound_;
+    // A free bead moves by its summed impulses; J, P, T are summed in the
+    // bead's fixed contact order (pairs by index, then walls), whichever path.
+    auto integrate = [&](int i, const V3& J, const V3& P, const V3& T) {
+        const double im = inv_m_[i];
+        jtot_[i] = J;
+        const V3 acc = g_ + (im / dt) * J;
+        max_a2 = std::max(max_a2, dot(acc, acc));
+        x_[i] = x_[i] + dt * v_[i] + gdt2 + im * P;
+        v_[i] = v_[i] + gdt + im * J;
+        w_[i] = w_[i] + inv_I_[i] * T;
+        max_v2 = std::max(max_v2, dot(v_[i], v_[i]));
+        const V3 moved = x_[i] - x0_[i];
+        max_d2 = std::max(max_d2, dot(moved, moved));
+    };
+    const bool parallel = threads_ > 1 && np + nw >= opt_.parallel_min_contacts;
+    if (!parallel) {
+        // One thread: each contact adds its impulses to its two beads as soon
+        // as they are known. Pairs are visited in index order, so every bead
+        // sums exactly the terms, in exactly the order, of the gather below.
+        acc_.assign(n, BeadSum{});
+        Impulse o;
         for (int k = 0; k < np; ++k) {
             PairSlot& p = pairs_[k];
-            Impulse& out = pair_out_[k];
-            const int i = p.i, j = p.j;
-            const V3 d = x_[i] - x_[j];
-            const double dist = norm(d);
-            const V3 n = (1.0 / dist) * d;  // from j to i
-            const double ov = r_[i] + r_[j] - dist;
-            const V3 vrel = v_[i] - v_[j];
-            const double vn = dot(vrel, n);
-            if (ov < 0.0 && ov - vn * dt + 0.5 * dt * dt * (2.0 * acc_bound_ + dot(vrel, vrel) / dist) < 0.0) {
-                // Apart, and cannot touch within this step.
-                p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
-                out.overlap_rel = -1.0;
-                continue;
-            }
-            const double im = (fixed_[i] ? 0.0 : inv_m_[i]) + (fixed_[j] ? 0.0 : inv_m_[j]);
-            // External acceleration of each bead: gravity and the bead's other
-            // contacts, at their previous step's mean force. With it a pack at
-            // rest is an exact fixed point (each contact balances the rest).
-            const V3 ai = fixed_[i] ? V3{0, 0, 0} : g_ + (inv_m_[i] / dt) * (jtot_[i] - p.j_prev);
-            const V3 aj = fixed_[j] ? V3{0, 0, 0} : g_ + (inv_m_[j] / dt) * (jtot_[j] + p.j_prev);
-            const V3 arel = ai - aj;
-            // The pair's separation also curves by its tangential motion
-            // (|v_t|^2 / distance), which keeps the free-flight part second order.
-            const double vt2 = std::max(0.0, dot(vrel, vrel) - vn * vn);
-            const dem::NormalStep s = prop_.step(ov, -vn, -dot(arel, n) - vt2 / dist);
-            if (s.time_in_contact <= 0.0) {
-                p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
-                out.overlap_rel = -1.0;
-                continue;
-            }
-            const double meff = 1.0 / im;
-            const double Jn = meff * s.j_per_m, Pn = meff * s.p_per_m;
-            // The normal turns during the step: apply the impulse along the
-            // normal at mid-step (free flight), second order like the rest.
-            const V3 dm = d + (0.5 * dt) * vrel;
-            const V3 nm = (1.0 / norm(dm)) * dm;
-            V3 ft{0, 0, 0};
-            if (mu_ > 0.0) {
-                const V3 u = vrel - cross(r_[i] * w_[i] + r_[j] * w_[j], n);
-                ft = tangential_force(p.xi, n, u, s.time_in_contact, Jn / dt, 2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
-            }
-            const V3 nxf = cross(n, ft);
-            out.J = Jn * nm + dt * ft;
-            out.P = Pn * nm + 0.5 * dt * dt * ft;
-            out.Ti = (-r_[i] * dt) * nxf;
-            out.Tj = (-r_[j] * dt) * nxf;
-            p.j_prev = out.J;
-            out.overlap_rel = ov / std::min(r_[i], r_[j]);
-            max_ov = std::max(max_ov, out.overlap_rel);
+            if (!pair_impulse(p, o, max_ov)) continue;
+            BeadSum &a = acc_[p.i], &b = acc_[p.j];
+            a.J = a.J + o.J, a.P = a.P + o.P, a.T = a.T + o.Ti;
+            b.J = b.J - o.J, b.P = b.P - o.P, b.T = b.T + o.Tj;
         }
-#pragma omp for schedule(static) reduction(max : max_ov_wall)
         for (int k = 0; k < nw; ++k) {
             WallSlot& p = wall_pairs_[k];
-            Impulse& out = wall_out_[k];
-            const int i = p.i;
-            const dem::WallContact c = walls_.contact(p.wall, x_[i], r_[i]);
-            const V3& n = c.normal;
-            double curve = 0.0;
-            if (c.curvature != 0.0) {
-                const V3 vt = v_[i] - dot(v_[i], n) * n - dot(v_[i], c.along) * c.along;
-                curve = c.curvature * dot(vt, vt);
-            }
-            const V3 ai = g_ + (inv_m_[i] / dt) * (jtot_[i] - p.j_prev);
-            const dem::NormalStep s = prop_.step(c.overlap, -dot(v_[i], n), -dot(ai, n) + curve);
-            if (s.time_in_contact <= 0.0) {
-                p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
-                out.overlap_rel = -1.0;
-                continue;
-            }
-            const double meff = mass_[i];
-            const double Jn = meff * s.j_per_m, Pn = meff * s.p_per_m;
-            const V3 nm = c.curvature != 0.0 ? walls_.contact(p.wall, x_[i] + (0.5 * dt) * v_[i], r_[i]).normal : n;
-            V3 ft{0, 0, 0};
-            if (mu_ > 0.0) {
-                const V3 u = v_[i] - cross(r_[i] * w_[i], n);
-                ft = tangential_force(p.xi, n, u, s.time_in_contact, Jn / dt, 2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
-            }
-            out.J = Jn * nm + dt * ft;
-            out.P = Pn * nm + 0.5 * dt * dt * ft;
-            out.Ti = (-r_[i] * dt) * cross(n, ft);
-            out.Tj = {0, 0, 0};
-            p.j_prev = out.J;
-            out.overlap_rel = c.overlap / r_[i];
-            max_ov_wall = std::max(max_ov_wall, out.overlap_rel);
+            if (!wall_impulse(p, o, max_ov_wall)) continue;
+            BeadSum& a = acc_[p.i];
+            a.J = a.J + o.J, a.P = a.P + o.P, a.T = a.T + o.Ti;
         }
-        // Gather per bead in its fixed contact order (after the implicit barrier).
+        for (int i : free_) integrate(i, acc_[i].J, acc_[i].P, acc_[i].T);
+    } else {
+#pragma omp parallel num_threads(threads_)
+        {
+#pragma omp for schedule(static) reduction(max : max_ov) nowait
+            for (int k = 0; k < np; ++k) {
+                Impulse& out = pair_out_[k];
+                if (!pair_impulse(pairs_[k], out, max_ov)) out.overlap_rel = -1.0;
+            }
+#pragma omp for schedule(static) reduction(max : max_ov_wall)
+            for (int k = 0; k < nw; ++k) {
+                Impulse& out = wall_out_[k];
+                if (!wall_impulse(wall_pairs_[k], out, max_ov_wall)) out.overlap_rel = -1.0;
+            }
+            // Gather per bead in its fixed contact order (after the implicit barrier).
+            const int nf = static_cast<int>(free_.size());
 #pragma omp for schedule(static) reduction(max : max_v2, max_d2, max_a2)
-        for (int i = 0; i < n; ++i) {
-            if (!alive_[i] || fixed_[i]) continue;
-            V3 J{0, 0, 0}, P{0, 0, 0}, T{0, 0, 0};
-            for (int a = adj_start_[i]; a < adj_start_[i + 1]; ++a) {
-                const int k = adj_[a];
-                const Impulse& o = pair_out_[k >= 0 ? k : -k - 1];
-                if (o.overlap_rel == -1.0) continue;  // not touching this step
-                if (k >= 0) {
-                    J = J + o.J, P = P + o.P, T = T + o.Ti;
-                } else {
-                    J = J - o.J, P = P - o.P, T = T + o.Tj;
+            for (int f = 0; f < nf; ++f) {
+                const int i = free_[f];
+                V3 J{0, 0, 0}, P{0, 0, 0}, T{0, 0, 0};
+                for (int a = adj_start_[i]; a < adj_start_[i + 1]; ++a) {
+                    const int k = adj_[a];
+                    const Impulse& o = pair_out_[k >= 0 ? k : -k - 1];
+                    if (o.overlap_rel == -1.0) continue;  // not touching this step
+                    if (k >= 0) {
+                        J = J + o.J, P = P + o.P, T = T + o.Ti;
+                    } else {
+                        J = J - o.J, P = P - o.P, T = T + o.Tj;
+                    }
                 }
+                for (int a = wadj_start_[i]; a < wadj_start_[i + 1]; ++a) {
+                    const Impulse& o = wall_out_[wadj_[a]];
+                    if (o.overlap_rel == -1.0) continue;
+                    J = J + o.J, P = P + o.P, T = T + o.Ti;
+                }
+                integrate(i, J, P, T);
             }
-            for (int a = wadj_start_[i]; a < wadj_start_[i + 1]; ++a) {
-                const Impulse& o = wall_out_[wadj_[a]];
-                if (o.overlap_rel == -1.0) continue;
-                J = J + o.J, P = P + o.P, T = T + o.Ti;
-            }
-            const double im = inv_m_[i];
-            jtot_[i] = J;
-            const V3 acc = g_ + (im / dt) * J;
-            max_a2 = std::max(max_a2, dot(acc, acc));
-            x_[i] = x_[i] + dt * v_[i] + gdt2 + im * P;
-            v_[i] = v_[i] + gdt + im * J;
-            w_[i] = w_[i] + inv_I_[i] * T;
-            max_v2 = std::max(max_v2, dot(v_[i], v_[i]));
-            const V3 moved = x_[i] - x0_[i];
-            max_d2 = std::max(max_d2, dot(moved, moved));
         }
     }
     step_max_overlap_ = std::max(max_ov, max_ov_wall);

@@ -103,12 +103,12 @@ SimulationResult simulate_to_directory(const Scene& scene, const std::string& di
         if (options.observer.on_snapshot) options.observer.on_snapshot(s);
     };
     opt.observer.on_phase_end = [&](const SimulationSnapshot& s) {
-        write_beads_csv((fs::path(dir) / (s.phase + ".csv")).string(), *s.beads);
+        write_beads_csv((fs::path(dir) / (s.phase + ".csv")).string(), *s.beads, {true, true});
         if (options.observer.on_phase_end) options.observer.on_phase_end(s);
     };
     SimulationResult r = simulate(scene, opt, progress);
     write_file_atomic((fs::path(dir) / "energy.csv").string(), format_energy_csv(energy));
-    write_beads_csv((fs::path(dir) / "final.csv").string(), r.beads);
+    write_beads_csv((fs::path(dir) / "final.csv").string(), r.beads, {true, true});
     write_file_atomic((fs::path(dir) / "summary.json").string(), format_summary_json(r, scene));
     return r;
 }

@@ -178,8 +178,8 @@ BeadList parse_beads_csv(const std::string& text, const std::string& name) {
 
 BeadList read_beads_csv(const std::string& path) { return parse_beads_csv(read_text_file(path), path); }
 
-std::string format_beads_csv(const BeadList& beads) {
-    bool any_reason = false, any_quality = false, any_motion = false, any_fixed = false, any_shape = false;
+std::string format_beads_csv(const BeadList& beads, const BeadCsvColumns& columns) {
+    bool any_reason = false, any_quality = false, any_motion = columns.motion, any_fixed = columns.fixed, any_shape = false;
     for (const auto& b : beads) {
         any_reason |= !b.flag_reason.empty();
         any_quality |= b.quality >= 0;
@@ -211,8 +211,8 @@ std::string format_beads_csv(const BeadList& beads) {
     return o.str();
 }
 
-void write_beads_csv(const std::string& path, const BeadList& beads) {
-    write_file_atomic(path, format_beads_csv(beads));
+void write_beads_csv(const std::string& path, const BeadList& beads, const BeadCsvColumns& columns) {
+    write_file_atomic(path, format_beads_csv(beads, columns));
 }
 
 }  // namespace tomodem
