@@ -36,7 +36,7 @@ struct SegmentOptions {
     int threads = 0;               // 0: OpenMP default
     bool refine = true;            // sub-voxel refinement at full resolution
     double h_um = -1;              // watershed h; < 0: from the bead radius
-    double h_fraction = 0.3;       // h = h_fraction x estimated bead radius
+    double h_fraction = 0.1;       // h = h_fraction x estimated bead radius (measured best on the phantoms)
     PreprocessOptions preprocess;  // every preprocessing estimate can be overridden here
     SphereFitOptions fit;          // merge / split / flag thresholds (h_um is set from above)
     RefineOptions refine_options;

@@ -270,12 +270,20 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
     Fit p = start;
     p.ok = false;
     double w = std::max(w0, 2.5 * p.s);
-    for (int pass = 0; pass < 2; ++pass) {
+    // Shells re-centred on the last fit until it stops moving (a bad cut at
+    // the detection scale can start the fit a voxel or more off).
+    for (int pass = 0; pass < 4; ++pass) {
         const auto S = gather(at, job.G, p, w, o.max_samples, nbrs, o.container, margin);
         if (S.size() < 50) return start;
         if (pass == 0) solve_levels(S, p, o.fringe);
+        const Fit before = p;
         p = levenberg_marquardt(S, p, o.fringe, 20);
         w = std::max(3.0 * job.voxel, 3.5 * p.s);
+        const double moved = std::sqrt((p.c[0] - before.c[0]) * (p.c[0] - before.c[0]) +
+                                       (p.c[1] - before.c[1]) * (p.c[1] - before.c[1]) +
+                                       (p.c[2] - before.c[2]) * (p.c[2] - before.c[2])) +
+                             std::abs(p.R - before.R);
+        if (pass >= 1 && moved < 0.05 * job.voxel) break;
     }
     // Plausibility: the edge must be glass over air and the fit near the start.
     const double shift = std::sqrt((p.c[0] - start.c[0]) * (p.c[0] - start.c[0]) +
