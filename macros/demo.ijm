@@ -19,7 +19,7 @@ done = done + "versions.txt      TomoDEM " + call("org.tomodem.ij.AboutTomoDEM.v
 cli = File.getParent(File.getParent(getDirectory("plugins"))) + File.separator + "bin" + File.separator + "tomodem";
 tomogram = out + "/phantom/tomogram.tif";
 if (File.exists(cli) && indexOf(exec(cli, "--help"), "phantom") >= 0) {
-    cliOutput = exec(cli, "phantom", "--preset", "S4_5", "--seed", "1", "--out", out + "/phantom");
+    cliOutput = exec(cli, "phantom", "--preset", "small", "--seed", "1", "--out", out + "/phantom");
     if (!File.exists(tomogram)) exit("tomodem phantom wrote no " + tomogram + ":\n" + cliOutput);
     done = done + "phantom/          a synthetic tomograph with its ground truth (tomodem phantom)\n";
 }
@@ -29,8 +29,8 @@ if (File.exists(tomogram)) {
     run("Open Tomograph...", "path=[" + tomogram + "] load=auto");
     getVoxelSize(sx, sy, sz, unit);
     line = getTitle() + ": " + getWidth() + " x " + getHeight() + " x " + nSlices + ", "
-         + bitDepth() + "-bit, voxel " + sx + " x " + sy + " x " + sz + " " + unit
-         + (is("Virtual Stack") ? " (virtual stack)" : "");
+         + bitDepth() + "-bit, voxel " + sx + " x " + sy + " x " + sz + " " + unit;
+    if (is("Virtual Stack")) line = line + " (virtual stack)";
     File.saveString(line + "\n", out + "/tomogram_info.txt");
     done = done + "tomogram_info.txt the tomograph as Open Tomograph sees it: " + line + "\n";
     close();

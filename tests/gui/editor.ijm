@@ -12,7 +12,7 @@ run("Generate Phantom", "preset=tiny seed=2 output=[" + ph + "] voxel_size=0");
 close("*");
 setBatchMode(false);
 csv = out + "/beads.csv";
-run("Segment Beads", "tomogram=[" + ph + "/tomogram.tif] output=[" + csv + "] voxel_size= downsample=0 threads=0 report= stages= more= refine open");
+run("Segment Beads", "tomogram=[" + ph + "/tomogram.tif] output=[" + csv + "] voxel_size=[] downsample=0 threads=0 report=[] stages=[] more=[] refine open");
 if (nImages != 1) failed("Segment Beads opened " + nImages + " images");
 if (Overlay.size == 0) failed("no beads drawn over the tomograph");
 id = -1;
@@ -25,7 +25,8 @@ if (id < 0) {
 for (i = 0; i < Table.size("Beads"); i++) if (Table.get("id", i, "Beads") == id) row = i;
 x = Table.get("x_um", row, "Beads"); y = Table.get("y_um", row, "Beads"); z = Table.get("z_um", row, "Beads");
 selectImage(1);
-run("Edit Beads", "beads=[" + csv + "] image=[" + ph + "/tomogram.tif] voxel_size= container= journal=restore");
+run("Edit Beads", "beads=[" + csv + "] image=[" + ph + "/tomogram.tif] voxel_size=[] container=[] journal=restore");
+for (zoom = 0; zoom < 4; zoom++) run("In [+]");
 getVoxelSize(sx, sy, sz, unit);
 setSlice(floor(z / sz) + 1);
 wait(300);

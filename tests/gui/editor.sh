@@ -22,7 +22,7 @@ for _ in $(seq 1 1800); do
 done
 [[ -f "$out/failed" ]] && { echo "editor: the macro failed: $(cat "$out/failed")"; exit 1; }
 [[ -f "$out/ready" ]] || { echo "editor: ImageJ was not ready within 180 s"; cat "$out/imagej.log"; exit 1; }
-read -r sx sy id csv <"$out/ready"
+read -r sx sy id csv <"$out/ready" || true  # no newline at its end
 echo "editor: flagged bead $id at screen ($sx, $sy) in $csv"
 before=$(( $(wc -l <"$csv") - 1 ))
 # The Log and the Beads table may cover the image with no window manager: move them away.
@@ -31,7 +31,7 @@ for w in Log Beads; do
 done
 sleep 0.5
 image=$(xdotool search --name 'tomogram.tif' | head -1)
-xdotool windowactivate --sync "$image" 2>/dev/null || xdotool windowfocus --sync "$image" || true
+xdotool windowfocus --sync "$image" || true
 xdotool mousemove "$sx" "$sy" click 1
 sleep 0.5
 import -window root "$out/selected.png"
@@ -41,12 +41,19 @@ split_dialog=$(xdotool search --name '^Edit Beads$' 2>/dev/null | head -1 || tru
 if [[ -n "$split_dialog" ]]; then
   import -window root "$out/split_unavailable.png"
   echo "editor: split is unavailable in this build (dialog photographed); fixing the bead by Delete"
-  xdotool windowfocus --sync "$split_dialog" key Return
-  sleep 0.5
-  xdotool windowactivate --sync "$image" 2>/dev/null || xdotool windowfocus --sync "$image" || true
-  xdotool mousemove "$sx" "$sy" click 1
+  # Its OK button, at the middle of the bottom edge, as a person would click it.
+  eval "$(xdotool getwindowgeometry --shell "$split_dialog")"
+  xdotool mousemove $((X + WIDTH / 2)) $((Y + HEIGHT - 16)) click 1
   sleep 0.3
+  xdotool search --name '^Edit Beads$' >/dev/null 2>&1 && xdotool windowfocus --sync "$split_dialog" key Return
+  for _ in $(seq 1 30); do xdotool search --name '^Edit Beads$' >/dev/null 2>&1 || break; sleep 0.1; done
+  sleep 0.5
+  xdotool windowfocus --sync "$image" || true
+  xdotool mousemove "$sx" "$sy" click 1
+  sleep 0.5
   xdotool key Delete
+  sleep 0.5
+  import -window root "$out/deleted.png"
   expect=$((before - 1)); how="deleted"
 else
   expect=$((before + 1)); how="split into 2"

@@ -11,9 +11,19 @@
 # Keys sent with xdotool do not reach Java's dialogs without a window manager;
 # clicks do, so the buttons are clicked where ImageJ puts them (GenericDialog:
 # OK rightmost at the bottom; IJ.error: OK centred at the bottom).
-# Run it under xvfb-run:
-#   xvfb-run -a -s "-screen 0 1280x1024x24" tests/gui/smoke.sh IMAGEJ_DIR OUT_DIR
+# It starts its own Xvfb:
+#   tests/gui/smoke.sh IMAGEJ_DIR OUT_DIR
 set -euo pipefail
+if [[ -z "${TOMODEM_SMOKE_ON_XVFB:-}" ]]; then
+  # Own virtual screen, from a random display number (parallel xvfb-run -a race).
+  # and our own X authority file (xvfb-run exits 5 when it cannot remove its own).
+  auth="$(mktemp -t tomodem-xauth.XXXXXX)"
+  rc=0
+  env TOMODEM_SMOKE_ON_XVFB=1 xvfb-run -a -n $((100 + RANDOM % 800)) -f "$auth" \
+    -s "-screen 0 1280x1024x24" "$0" "$@" || rc=$?
+  rm -f "$auth"
+  exit "$rc"
+fi
 ij_dir="$1"; out="$2"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 rm -rf "$out"; mkdir -p "$out"

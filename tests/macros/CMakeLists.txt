@@ -64,5 +64,3 @@ tomodem_macro_test(exit_message 1 "failed: .*stopping on purpose" ABSENT "not re
 tomodem_macro_test(plugin_throws 1 "IllegalStateException: thrown on purpose by the macro tests"
   ABSENT "not reached" IMAGEJ ${test_ij})
 tomodem_macro_test(corrupt_tiff 1 "failed: .*corrupt\\.tif: .*TIFF" ABSENT "not reached" ARG ${work})
-# The demo macro as ./tomodem demo runs it, into a scratch folder.
-tomodem_macro_test(demo 0 "TomoDEM demo wrote" FILE ${CMAKE_SOURCE_DIR}/macros/demo.ijm ARG ${work}/demo)

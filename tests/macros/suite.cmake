@@ -2,8 +2,8 @@
 # actions, and the shipped macros (pipeline, batch). Included at the end of
 # tests/macros/CMakeLists.txt, which defines tomodem_macro_test, ${work}, ${expect}, ${front}.
 tomodem_macro_test(suite_edit 0 "suite_edit.ijm: all checks passed" ARG ${work})
-tomodem_macro_test(suite_edit_bad_id 1 "Edit Beads.*no bead 812" ABSENT "not reached" ARG ${work})
-tomodem_macro_test(suite_bad_beads 1 "bad_radius\\.csv:3.*r_um" ABSENT "not reached" ARG ${work})
+tomodem_macro_test(suite_edit_bad_id 1 "no bead 812 in bad_id\\.csv" ABSENT "not reached" ARG ${work})
+tomodem_macro_test(suite_bad_beads 1 "bad_radius\\.csv line 3: r_um" ABSENT "not reached" ARG ${work})
 
 # The ones that segment and simulate phantoms need more than the 120 s of the quick tests.
 set(long_env ${CMAKE_COMMAND} -E env TOMODEM_BUILD_DIR=${CMAKE_BINARY_DIR} TOMODEM_MACRO_TIMEOUT_S=840)

@@ -21,7 +21,8 @@ import java.util.Set;
  * The bead list CSV of CONTRACT.md in Java, for the editor and the tables: header
  * {@code id,x_um,y_um,z_um,r_um,status}, then one bead per line. Reading rejects, naming the
  * file and line, a missing required column, a non-number, a non-finite value, a non-positive
- * radius, a bad status and a duplicate id; status may be absent (auto); unknown columns are
+ * radius, a bad status and a duplicate id ("beads.csv line 3: duplicate id 1", as the native
+ * reader words it); status may be absent (auto); unknown columns are
  * kept per bead and written back in their order. Writing is atomic (a temporary file in the
  * same folder, flushed to disk, then renamed), so a crash never leaves half a list under the
  * name. The native io module stays the reference reader; this one agrees with it.
@@ -74,7 +75,7 @@ public final class BeadList {
         for (int i = 0; i < header.length; i++) col.put(header[i].trim(), i);
         for (String req : REQUIRED) {
             if (!col.containsKey(req)) {
-                throw new IllegalArgumentException(name + ":1: missing column " + req
+                throw new IllegalArgumentException(name + " line 1: missing required column " + req
                         + " (header must have id,x_um,y_um,z_um,r_um)");
             }
         }
@@ -88,7 +89,7 @@ public final class BeadList {
         for (int n = 1; n < lines.size(); n++) {
             String line = lines.get(n);
             if (line.trim().isEmpty()) continue;
-            String at = name + ":" + (n + 1);
+            String at = name + " line " + (n + 1);
             String[] f = split(line);
             if (f.length != header.length) {
                 throw new IllegalArgumentException(at + ": " + f.length + " fields, the header has " + header.length);

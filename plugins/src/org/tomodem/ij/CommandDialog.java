@@ -12,7 +12,9 @@ import java.util.Map;
 /**
  * The dialog of a TomoDEM command: a GenericDialog whose every label starts with a unique word
  * (the macro key: "Beads CSV" is {@code beads=}), so the recorder records the call and a macro
- * replays it with no dialog, also in batch mode. Values are remembered between calls in
+ * replays it with no dialog, also in batch mode. A checkbox comes first or right after a
+ * number or a choice, never right after a text field: the recorder writes an empty field as
+ * {@code key= } and ImageJ then reads a checkbox key that follows as that field's value. Values are remembered between calls in
  * IJ_Prefs ({@code tomodem.<command>.<key>}) after a run from the menu that succeeded; a macro
  * call neither reads nor changes them (it gets the documented defaults for keys it leaves out).
  */

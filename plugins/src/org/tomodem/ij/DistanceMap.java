@@ -10,7 +10,7 @@ import org.tomodem.core.Detection;
  * Process&gt;Binary&gt;Distance Map holds "Distance Map".
  *
  * <pre>
- *   run("Distance Map...", "binary=/d/binary.tif output=/d/distance.tif voxel_size= open");
+ *   run("Distance Map...", "binary=/d/binary.tif output=/d/distance.tif voxel_size=[] open");
  * </pre>
  */
 public class DistanceMap extends TomoDEMCommand {
@@ -21,8 +21,8 @@ public class DistanceMap extends TomoDEMCommand {
 
     @Override
     void fields(CommandDialog d) {
-        d.file("Binary stack", "").file("Output distance.tif", "").text("Voxel_size (um; blank = file)", "")
-                .check("Open the result", true);
+        d.check("Open the result", true).file("Binary stack", "").file("Output distance.tif", "")
+                .text("Voxel_size (um; blank = file)", "");
     }
 
     @Override

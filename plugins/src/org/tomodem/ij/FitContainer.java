@@ -15,7 +15,7 @@ import org.tomodem.ij.edit.BeadOverlay;
  * its circle drawn over the tomograph if that is open.
  *
  * <pre>
- *   run("Fit Container", "beads=/d/beads.csv output=/d/container.json image= hole_radius=0 residuals=");
+ *   run("Fit Container", "beads=/d/beads.csv output=/d/container.json image=[] hole_radius=0 residuals=[]");
  * </pre>
  */
 public class FitContainer extends TomoDEMCommand {

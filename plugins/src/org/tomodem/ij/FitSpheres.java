@@ -9,7 +9,7 @@ import org.tomodem.core.Detection;
  * split, flags; with a gray tomograph, the sub-voxel refinement), shown as the table "Beads".
  *
  * <pre>
- *   run("Fit Spheres", "labels=/d/labels.tif output=/d/beads.csv distance=/d/distance.tif gray= h_um=0 container= voxel_size=");
+ *   run("Fit Spheres", "labels=/d/labels.tif output=/d/beads.csv distance=/d/distance.tif gray=[] h_um=0 container=[] voxel_size=[]");
  * </pre>
  */
 public class FitSpheres extends TomoDEMCommand {

@@ -2,6 +2,7 @@ package org.tomodem.ij;
 
 import ij.IJ;
 import ij.ImageJ;
+import ij.Macro;
 import ij.macro.Interpreter;
 
 import java.awt.AWTEvent;
@@ -48,6 +49,9 @@ public final class MacroRunner {
     /** Set when a failure is known but its message is still being read (exception window). */
     private static volatile boolean failing;
     private static volatile Interpreter interpreter;
+    private static final Object reportLock = new Object();
+    private static boolean reported;
+    private static String macroName = "";
 
     private MacroRunner() {}
 
@@ -73,6 +77,7 @@ public final class MacroRunner {
 
     /** Runs the macro and returns the exit status (0 success, 1 failure). */
     static int run(String name, final String code, final String arg) {
+        macroName = name;
         Toolkit.getDefaultToolkit().addAWTEventListener(new WindowWatcher(),
                 AWTEvent.WINDOW_EVENT_MASK | AWTEvent.HIERARCHY_EVENT_MASK);
         new ImageJ(ImageJ.NO_SHOW);
@@ -96,7 +101,13 @@ public final class MacroRunner {
         Thread runner = new Thread(new Runnable() {
             @Override
             public void run() {
-                result[0] = interp.run(code, arg);
+                try {
+                    result[0] = interp.run(code, arg);
+                } catch (RuntimeException e) {
+                    // exit() without a message ends a macro early by throwing "Macro canceled";
+                    // every failing way to end one (exit("msg"), errors) also opens a dialog.
+                    if (!Macro.MACRO_CANCELED.equals(e.getMessage())) throw e;
+                }
             }
         }, "Run$_macro " + name);
         runner.start();
@@ -111,22 +122,56 @@ public final class MacroRunner {
         for (int i = 0; i < 60 && failing && failure() == null; i++) sleep(50);
         if (failure() == null && interp.wasError()) {
             String m = interp.getErrorMessage();
-            fail("macro error in " + name + (m == null ? "" : ": " + m));
+            fail("macro error" + (m == null ? "" : ": " + m));
         }
-        if (failure() == null && "[aborted]".equals(result[0])) fail(name + " was aborted");
+        if (failure() == null && "[aborted]".equals(result[0])) fail("the macro was aborted");
         String log = IJ.getLog();
         // IJ.outOfMemory only writes to the Log, and the macro goes on.
-        if (log != null && log.contains("<Out of memory>")) fail("ImageJ ran out of memory (see the log above)");
-        if (log != null && !log.isEmpty()) {
-            System.out.print(log.endsWith("\n") ? log : log + "\n");
-            System.out.flush();
+        if (failure() == null && log != null && log.contains("<Out of memory>")) {
+            fail("ImageJ ran out of memory (see the log above)");
         }
-        String f = failure();
-        if (f != null) {
-            System.err.println("macro " + name + " failed: " + f);
+        return report();
+    }
+
+    /**
+     * Prints the Log on stdout and the failure, if any, on stderr, once; returns the exit status.
+     * A failure seen by the window watcher is reported from a thread of its own, since the
+     * thread that would report it may be the one held by the dialog (an error while ImageJ
+     * starts holds the main thread inside {@code new ImageJ()}).
+     */
+    private static int report() {
+        synchronized (reportLock) {
+            if (reported) return failure() == null ? 0 : 1;
+            reported = true;
+            String log = logWithin(2000);
+            if (log != null && !log.isEmpty()) {
+                System.out.print(log.endsWith("\n") ? log : log + "\n");
+                System.out.flush();
+            }
+            String f = failure();
+            if (f == null) return 0;
+            System.err.println("macro " + macroName + " failed: " + f);
             return 1;
         }
-        return 0;
+    }
+
+    // The Log's text, unless taking IJ's lock takes longer than ms (a thread stuck in IJ.log).
+    private static String logWithin(long ms) {
+        final String[] log = new String[1];
+        Thread t = new Thread(new Runnable() {
+            @Override
+            public void run() {
+                log[0] = IJ.getLog();
+            }
+        }, "MacroRunner log");
+        t.setDaemon(true);
+        t.start();
+        try {
+            t.join(ms);
+        } catch (InterruptedException e) {
+            Thread.currentThread().interrupt();
+        }
+        return log[0];
     }
 
     private static void sleep(long ms) {
@@ -139,8 +184,16 @@ public final class MacroRunner {
 
     static void fail(String message) {
         synchronized (lock) {
-            if (failure == null) failure = message;
+            if (failure != null) return;
+            failure = message;
         }
+        Thread t = new Thread(new Runnable() {
+            @Override
+            public void run() {
+                halt(report());
+            }
+        }, "MacroRunner failure");
+        t.start();
     }
 
     static String failure() {

@@ -10,7 +10,7 @@ import org.tomodem.core.Detection;
  * already merges; this runs the merge alone, e.g. after editing the labels.
  *
  * <pre>
- *   run("Merge Over-segmentation", "labels=/d/labels.tif beads=/d/beads.csv output=/d/merged.csv distance=");
+ *   run("Merge Over-segmentation", "labels=/d/labels.tif beads=/d/beads.csv output=/d/merged.csv distance=[]");
  * </pre>
  */
 public class MergeOverSegmentation extends TomoDEMCommand {

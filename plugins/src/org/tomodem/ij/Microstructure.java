@@ -25,7 +25,7 @@ public class Microstructure extends TomoDEMCommand {
 
     @Override
     void fields(CommandDialog d) {
-        d.file("Beads CSV", "").file("Container JSON", "").folder("Output folder", "").check("Plots of the profiles", true);
+        d.check("Plots of the profiles", true).file("Beads CSV", "").file("Container JSON", "").folder("Output folder", "");
     }
 
     @Override

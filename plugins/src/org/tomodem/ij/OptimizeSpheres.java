@@ -10,7 +10,7 @@ import org.tomodem.core.Detection;
  * blurred-ball model, docs/detection.md), shown as the table "Beads".
  *
  * <pre>
- *   run("Optimize Spheres", "beads=/d/beads.csv gray=/d/scan.tif output=/d/refined.csv container= voxel_size=");
+ *   run("Optimize Spheres", "beads=/d/beads.csv gray=/d/scan.tif output=/d/refined.csv container=[] voxel_size=[]");
  * </pre>
  */
 public class OptimizeSpheres extends TomoDEMCommand {

@@ -9,7 +9,7 @@ import org.tomodem.core.Detection;
  * threshold, wall exclusion, clean-up), opened calibrated.
  *
  * <pre>
- *   run("Preprocess", "tomogram=/d/scan.tif output=/d/binary.tif voxel_size= report= more= open");
+ *   run("Preprocess", "tomogram=/d/scan.tif output=/d/binary.tif voxel_size=[] report=[] more=[] open");
  * </pre>
  */
 public class Preprocess extends TomoDEMCommand {
@@ -20,9 +20,10 @@ public class Preprocess extends TomoDEMCommand {
 
     @Override
     void fields(CommandDialog d) {
-        d.file("Tomogram", "").file("Output binary.tif", "").text("Voxel_size (um: S or SX,SY,SZ; blank = file)", "")
-                .file("Report JSON (optional)", "").text("More options (as for tomodem preprocess)", "")
-                .check("Open the result", true);
+        // A checkbox goes first or after a number: ImageJ reads "key= open" as key's value.
+        d.check("Open the result", true).file("Tomogram", "").file("Output binary.tif", "")
+                .text("Voxel_size (um: S or SX,SY,SZ; blank = file)", "").file("Report JSON (optional)", "")
+                .text("More options (as for tomodem preprocess)", "");
     }
 
     @Override

@@ -9,7 +9,7 @@ import org.tomodem.core.Export;
  * render) on the grid of a tomograph, to compare with the image or view in 3D; opened.
  *
  * <pre>
- *   run("Render Beads", "beads=/d/beads.csv output=/d/render.tif like=/d/scan.tif voxel_size= container= open");
+ *   run("Render Beads", "beads=/d/beads.csv output=/d/render.tif like=/d/scan.tif voxel_size=[] container=[] open");
  * </pre>
  */
 public class RenderBeads extends TomoDEMCommand {
@@ -20,9 +20,9 @@ public class RenderBeads extends TomoDEMCommand {
 
     @Override
     void fields(CommandDialog d) {
-        d.file("Beads CSV", "").file("Output image.tif", "").file("Like: tomograph whose grid to use (optional)", "")
-                .text("Voxel_size (um; blank = the tomograph's)", "").file("Container JSON to draw (optional)", "")
-                .check("Open the result", true);
+        d.check("Open the result", true).file("Beads CSV", "").file("Output image.tif", "")
+                .file("Like: tomograph whose grid to use (optional)", "").text("Voxel_size (um; blank = the tomograph's)", "")
+                .file("Container JSON to draw (optional)", "");
     }
 
     @Override

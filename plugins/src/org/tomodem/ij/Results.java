@@ -101,6 +101,9 @@ final class Results {
     static ImagePlus openStack(String path, ProgressListener progress) {
         ImagePlus imp = OpenTomograph.open(path, "auto", progress);
         imp.show();
+        // In batch mode show() does not always make it the macro's current image (a Plot
+        // shown before keeps that place); a macro expects the stack it just opened.
+        if (ij.macro.Interpreter.isBatchMode()) WindowManager.setTempCurrentImage(imp);
         return imp;
     }
 

@@ -14,7 +14,7 @@ import org.tomodem.ij.edit.BeadOverlay;
  * tomograph when it is open (or opened with "open"), flagged beads in red.
  *
  * <pre>
- *   run("Segment Beads", "tomogram=/d/scan.tif output=/d/beads.csv voxel_size= downsample=0 threads=0 report=/d/report.json stages= more= refine open");
+ *   run("Segment Beads", "tomogram=/d/scan.tif output=/d/beads.csv voxel_size=[] downsample=0 threads=0 report=/d/report.json stages=[] more=[] refine open");
  * </pre>
  */
 public class SegmentBeads extends TomoDEMCommand {
@@ -26,9 +26,9 @@ public class SegmentBeads extends TomoDEMCommand {
     @Override
     void fields(CommandDialog d) {
         d.file("Tomogram", "").file("Output beads.csv", "").text("Voxel_size (um: S or SX,SY,SZ; blank = file)", "")
-                .integer("Downsample (0 = automatic)", 0, "").integer("Threads (0 = all cores)", 0, "")
                 .file("Report JSON (optional)", "").folder("Stages folder for binary, distance, labels (optional)", "")
-                .text("More options (as for tomodem segment)", "").check("Refine at full resolution", true)
+                .text("More options (as for tomodem segment)", "").integer("Downsample (0 = automatic)", 0, "")
+                .integer("Threads (0 = all cores)", 0, "").check("Refine at full resolution", true)
                 .check("Open the tomograph with the beads drawn over it", true);
     }
 

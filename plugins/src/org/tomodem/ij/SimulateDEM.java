@@ -18,7 +18,7 @@ import org.tomodem.core.Simulation;
  * final beads as "Final beads", and the energies of energy.csv against time as a Plot.
  *
  * <pre>
- *   run("Simulate DEM", "scene= beads=/d/beads.csv container=/d/container.json preset=S4_5 keep_hole seed=1 output=/d/sim threads=0");
+ *   run("Simulate DEM", "scene=[] beads=/d/beads.csv container=/d/container.json preset=S4_5 keep_hole seed=1 output=/d/sim threads=0");
  * </pre>
  */
 public class SimulateDEM extends TomoDEMCommand {

@@ -9,7 +9,7 @@ import org.tomodem.core.Detection;
  * opened calibrated.
  *
  * <pre>
- *   run("Watershed 3D", "distance=/d/distance.tif output=/d/labels.tif h_um=0 bead_radius=0 voxel_size= open");
+ *   run("Watershed 3D", "distance=/d/distance.tif output=/d/labels.tif h_um=0 bead_radius=0 voxel_size=[] open");
  * </pre>
  */
 public class Watershed3D extends TomoDEMCommand {
@@ -20,8 +20,8 @@ public class Watershed3D extends TomoDEMCommand {
 
     @Override
     void fields(CommandDialog d) {
-        d.file("Distance map", "").file("Output labels.tif", "").number("H_um (0 = 0.3 x bead radius)", 0, 3, "um")
-                .number("Bead_radius (0 = estimate)", 0, 3, "um").text("Voxel_size (um; blank = file)", "")
+        d.file("Distance map", "").file("Output labels.tif", "").text("Voxel_size (um; blank = file)", "")
+                .number("H_um (0 = 0.3 x bead radius)", 0, 3, "um").number("Bead_radius (0 = estimate)", 0, 3, "um")
                 .check("Open the result", true);
     }
 

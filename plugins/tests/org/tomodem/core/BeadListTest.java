@@ -46,15 +46,15 @@ class BeadListTest {
     @Test
     void rejectsBadLinesNamingFileAndLine() {
         String h = "id,x_um,y_um,z_um,r_um,status\n";
-        assertTrue(error("id,x_um,y_um,z_um\n1,2,3,4\n").contains("beads.csv:1: missing column r_um"));
-        assertTrue(error(h + "1,2,3,4,5,auto\n1,2,3,4,5,auto\n").contains("beads.csv:3: duplicate id 1"));
-        assertTrue(error(h + "1,2,x,4,5,auto\n").contains("beads.csv:2: y_um 'x' is not a number"));
-        assertTrue(error(h + "1,2,3,NaN,5,auto\n").contains("beads.csv:2: z_um 'NaN' is not finite"));
+        assertTrue(error("id,x_um,y_um,z_um\n1,2,3,4\n").contains("beads.csv line 1: missing required column r_um"));
+        assertTrue(error(h + "1,2,3,4,5,auto\n1,2,3,4,5,auto\n").contains("beads.csv line 3: duplicate id 1"));
+        assertTrue(error(h + "1,2,x,4,5,auto\n").contains("beads.csv line 2: y_um 'x' is not a number"));
+        assertTrue(error(h + "1,2,3,NaN,5,auto\n").contains("beads.csv line 2: z_um 'NaN' is not finite"));
         assertTrue(error(h + "1,2,3,4,inf,auto\n").contains("not finite"));
-        assertTrue(error(h + "1,2,3,4,0,auto\n").contains("beads.csv:2: r_um 0 is not positive"));
-        assertTrue(error(h + "0,2,3,4,1,auto\n").contains("beads.csv:2: id 0 is not positive"));
+        assertTrue(error(h + "1,2,3,4,0,auto\n").contains("beads.csv line 2: r_um 0 is not positive"));
+        assertTrue(error(h + "0,2,3,4,1,auto\n").contains("beads.csv line 2: id 0 is not positive"));
         assertTrue(error(h + "1,2,3,4,1,great\n").contains("status 'great'"));
-        assertTrue(error(h + "1,2,3,4,1\n").contains("beads.csv:2: 5 fields, the header has 6"));
+        assertTrue(error(h + "1,2,3,4,1\n").contains("beads.csv line 2: 5 fields, the header has 6"));
         assertTrue(error("").contains("empty file"));
     }
 

@@ -58,7 +58,7 @@ class CommandsTest {
         Path bad = write("bad.csv", "id,x_um,y_um,z_um,r_um,status\n1,0,0,0,10,auto\n1,5,0,0,10,auto\n");
         IllegalArgumentException e = assertThrows(IllegalArgumentException.class,
                 () -> Commands.run("compare", Arrays.asList(bad.toString(), bad.toString()), null));
-        assertTrue(e.getMessage().contains("bad.csv:3") && e.getMessage().contains("duplicate"), e.getMessage());
+        assertTrue(e.getMessage().contains("bad.csv line 3") && e.getMessage().contains("duplicate"), e.getMessage());
         e = assertThrows(IllegalArgumentException.class,
                 () -> Commands.run("compare", Arrays.asList(bad.toString(), bad.toString(), "--no-such-option"), null));
         assertTrue(e.getMessage().contains("no-such-option"), e.getMessage());

@@ -27,6 +27,8 @@ import org.tomodem.core.BeadList;
  * ({@link EditJournal}); {@link #restore} replays the lines after the last save, so a crash
  * loses nothing; {@link #save} writes the CSV atomically.
  *
+ * Thread-safe: a split runs off the event thread while the view reads the list.
+ *
  * <pre>
  *   BeadEditor ed = BeadEditor.open(Paths.get("beads.csv"), true);
  *   ed.delete(812); ed.undo(); ed.merge(3, 4); ed.save();
@@ -113,83 +115,84 @@ public final class BeadEditor {
     }
 
     /** The list as it is now. */
-    public BeadList list() {
+    public synchronized BeadList list() {
         return new BeadList(beads, columns);
     }
 
-    public List<Bead> beads() {
-        return Collections.unmodifiableList(beads);
+    /** A copy of the list as it is now (the editor may change it from another thread). */
+    public synchronized List<Bead> beads() {
+        return Collections.unmodifiableList(new ArrayList<Bead>(beads));
     }
 
-    public int size() {
+    public synchronized int size() {
         return beads.size();
     }
 
     /** The bead with this id, or null. */
-    public Bead find(long id) {
+    public synchronized Bead find(long id) {
         int i = indexOf(id);
         return i < 0 ? null : beads.get(i);
     }
 
-    public Bead get(long id) {
+    public synchronized Bead get(long id) {
         int i = indexOf(id);
         if (i < 0) throw new IllegalArgumentException("id: no bead " + id + " in " + name());
         return beads.get(i);
     }
 
     /** The last edit applied (by a call, undo or redo excluded), or null. */
-    public Edit lastEdit() {
+    public synchronized Edit lastEdit() {
         return last;
     }
 
-    public boolean canUndo() {
+    public synchronized boolean canUndo() {
         return !undo.isEmpty();
     }
 
-    public boolean canRedo() {
+    public synchronized boolean canRedo() {
         return !redo.isEmpty();
     }
 
     /** Edits since the last save (undo and redo count). */
-    public int unsavedEdits() {
+    public synchronized int unsavedEdits() {
         return unsaved;
     }
 
     // ---- selection -----------------------------------------------------------------------
 
     /** Selects one bead (or none with id 0). */
-    public void select(long id) {
+    public synchronized void select(long id) {
         selection.clear();
         if (id != 0) selection.add(get(id).id);
         fire();
     }
 
     /** Adds a bead to the selection (for merge), or removes it if already selected. */
-    public void toggleSelection(long id) {
+    public synchronized void toggleSelection(long id) {
         get(id);
         if (!selection.remove(Long.valueOf(id))) selection.add(id);
         fire();
     }
 
-    public List<Long> selection() {
+    public synchronized List<Long> selection() {
         return Collections.unmodifiableList(new ArrayList<Long>(selection));
     }
 
     /** The first selected bead, or null. */
-    public Bead selected() {
+    public synchronized Bead selected() {
         return selection.isEmpty() ? null : find(selection.get(0));
     }
 
     /** Selects and returns the next flagged bead after the selected one in list order (wrapping), or null. */
-    public Bead nextFlagged() {
+    public synchronized Bead nextFlagged() {
         return stepFlagged(+1);
     }
 
-    public Bead previousFlagged() {
+    public synchronized Bead previousFlagged() {
         return stepFlagged(-1);
     }
 
-    public int flaggedCount() {
+    public synchronized int flaggedCount() {
         int n = 0;
         for (Bead b : beads) if (b.isFlagged()) n++;
         return n;
@@ -214,7 +217,7 @@ public final class BeadEditor {
      * The bead whose sphere holds the point (um), nearest centre relative to its radius first;
      * null if none. A click on a slice selects what is drawn under it.
      */
-    public Bead beadAt(double x, double y, double z) {
+    public synchronized Bead beadAt(double x, double y, double z) {
         Bead best = null;
         double bestRel = Double.POSITIVE_INFINITY;
         for (Bead b : beads) {
@@ -237,7 +240,7 @@ public final class BeadEditor {
 
     // ---- edits ---------------------------------------------------------------------------
 
-    public Edit delete(long id) throws IOException {
+    public synchronized Edit delete(long id) throws IOException {
         int i = indexOf(get(id).id);
         Map<String, Object> o = options("id", id);
         selection.remove(Long.valueOf(id));
@@ -245,7 +248,7 @@ public final class BeadEditor {
     }
 
     /** Adds a manual bead at the end of the list with the next free id (or id, if positive and free). */
-    public Edit add(long id, double x, double y, double z, double r) throws IOException {
+    public synchronized Edit add(long id, double x, double y, double z, double r) throws IOException {
         long nid = id > 0 ? id : nextId();
         if (find(nid) != null) throw new IllegalArgumentException("id: bead " + nid + " exists already");
         Bead b = new Bead(nid, x, y, z, r, Bead.MANUAL);
@@ -257,19 +260,19 @@ public final class BeadEditor {
         return e;
     }
 
-    public Edit move(long id, double x, double y, double z) throws IOException {
+    public synchronized Edit move(long id, double x, double y, double z) throws IOException {
         Bead b = get(id);
         return replace("move", options("id", id, "x", x, "y", y, "z", z), b, manual(b.withCentre(x, y, z, Bead.MANUAL)));
     }
 
-    public Edit resize(long id, double r) throws IOException {
+    public synchronized Edit resize(long id, double r) throws IOException {
         Bead b = get(id);
         if (!(r > 0) || Double.isInfinite(r)) throw new IllegalArgumentException("r: radius " + r + " must be > 0");
         return replace("resize", options("id", id, "r", r), b, manual(b.withRadius(r, Bead.MANUAL)));
     }
 
     /** Sets a bead's status (flagging it, or marking it checked as manual). */
-    public Edit setStatus(long id, String status) throws IOException {
+    public synchronized Edit setStatus(long id, String status) throws IOException {
         Bead b = get(id);
         if (!Bead.isStatus(status)) {
             throw new IllegalArgumentException("status: '" + status + "' is not one of auto, merged, split, manual, flagged");
@@ -283,7 +286,7 @@ public final class BeadEditor {
      * Merges two beads into one of their total volume at their volume-weighted centre: the
      * merged bead keeps the first id and the first's position in the list, status "merged".
      */
-    public Edit merge(long id, long id2) throws IOException {
+    public synchronized Edit merge(long id, long id2) throws IOException {
         if (id == id2) throw new IllegalArgumentException("id2: cannot merge bead " + id + " with itself");
         Bead a = get(id), b = get(id2);
         double va = a.volume(), vb = b.volume();
@@ -305,7 +308,7 @@ public final class BeadEditor {
      * next free ids; all get status "split". Throws IllegalStateException with the splitter's
      * reason if it cannot run.
      */
-    public Edit split(long id, int k, BeadSplitter splitter) throws IOException {
+    public synchronized Edit split(long id, int k, BeadSplitter splitter) throws IOException {
         Bead b = get(id);
         if (k < 2) throw new IllegalArgumentException("k: " + k + " parts; a split needs at least 2");
         String why = splitter == null ? "no splitter is set" : splitter.unavailableReason();
@@ -331,7 +334,7 @@ public final class BeadEditor {
     }
 
     /** Undoes the last edit; false if there is none. */
-    public boolean undo() throws IOException {
+    public synchronized boolean undo() throws IOException {
         if (undo.isEmpty()) return false;
         Edit e = undo.pop();
         e.change.revert(beads);
@@ -344,7 +347,7 @@ public final class BeadEditor {
     }
 
     /** Redoes the last undone edit; false if there is none. */
-    public boolean redo() throws IOException {
+    public synchronized boolean redo() throws IOException {
         if (redo.isEmpty()) return false;
         Edit e = redo.pop();
         e.change.apply(beads);
@@ -357,13 +360,13 @@ public final class BeadEditor {
     }
 
     /** Saves to the source file (atomically) and marks the journal. */
-    public void save() throws IOException {
+    public synchronized void save() throws IOException {
         if (source == null) throw new IllegalStateException("save: this bead list has no file; save it under a name");
         saveAs(source);
     }
 
     /** Saves to path atomically; only a save to the source file marks the journal. */
-    public void saveAs(Path path) throws IOException {
+    public synchronized void saveAs(Path path) throws IOException {
         list().write(path);
         if (source != null && path.toAbsolutePath().normalize().equals(source.toAbsolutePath().normalize())) {
             Map<String, Object> l = control("saved");
@@ -374,7 +377,7 @@ public final class BeadEditor {
     }
 
     /** Journal lines after the last save: edits a crash left unsaved. */
-    public int pendingJournalLines() throws IOException {
+    public synchronized int pendingJournalLines() throws IOException {
         return journal == null ? 0 : pending(EditJournal.read(journal.path())).size();
     }
 
@@ -382,7 +385,7 @@ public final class BeadEditor {
      * Replays the journal lines after the last save on this (freshly opened) list, restoring
      * the edits of a session that ended without saving. Returns the number of lines replayed.
      */
-    public int restore() throws IOException {
+    public synchronized int restore() throws IOException {
         if (journal == null) return 0;
         List<Map<String, Object>> lines = pending(EditJournal.read(journal.path()));
         String where = journal.path().toString();
@@ -421,7 +424,7 @@ public final class BeadEditor {
     }
 
     /** Marks the journal's unsaved lines as given up (a session that starts without restoring them). */
-    public void discardPending() throws IOException {
+    public synchronized void discardPending() throws IOException {
         if (pendingJournalLines() > 0) log(control("discarded"));
     }
 

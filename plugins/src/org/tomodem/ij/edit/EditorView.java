@@ -223,8 +223,32 @@ public final class EditorView implements BeadEditor.Listener, KeyListener, Mouse
             BeadEditor.Edit e = a.run();
             if (e != null) host.record(editor, e.macroOptions());
         } catch (IOException | RuntimeException ex) {
-            host.error(ex);
+            report(ex);
         }
+    }
+
+    /** A split re-runs native work: off the event thread, so the window repaints and Esc works. */
+    private void editInBackground(final Action a) {
+        Thread t = new Thread(new Runnable() {
+            @Override
+            public void run() {
+                edit(a);
+            }
+        }, "TomoDEM Edit Beads split");
+        t.start();
+    }
+
+    // An error dialog shown from inside a key or mouse handler can miss the keyboard focus
+    // (the event being dispatched still holds it), so it is shown from a thread of its own,
+    // as ImageJ shows a command's errors.
+    private void report(final Throwable t) {
+        Thread th = new Thread(new Runnable() {
+            @Override
+            public void run() {
+                host.error(t);
+            }
+        }, "TomoDEM Edit Beads error");
+        th.start();
     }
 
     private void control(String action) {
@@ -240,7 +264,7 @@ public final class EditorView implements BeadEditor.Listener, KeyListener, Mouse
             if (done) host.record(editor, "action=" + action);
             else IJ.showStatus("Edit Beads: nothing to " + action);
         } catch (IOException | RuntimeException ex) {
-            host.error(ex);
+            report(ex);
         }
     }
 
@@ -415,7 +439,7 @@ public final class EditorView implements BeadEditor.Listener, KeyListener, Mouse
                     k = (int) v;
                 }
                 final int parts = k;
-                edit(() -> editor.split(sel.id, parts, host.splitter()));
+                editInBackground(() -> editor.split(sel.id, parts, host.splitter()));
                 return true;
             }
             case 'f': {
