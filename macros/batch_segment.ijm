@@ -25,12 +25,12 @@ for (f = 0; f < files.length; f++) {
     base = substring(name, 0, lastIndexOf(name, "."));
     dir = out + "/" + base;
     File.makeDirectory(dir);
-    run("Segment Beads", "tomogram=[" + in + "/" + name + "] output=[" + dir + "/beads.csv] voxel_size=" + voxel
-        + " downsample=0 threads=0 report=[" + dir + "/report.json] stages= more= refine");
+    run("Segment Beads", "tomogram=[" + in + "/" + name + "] output=[" + dir + "/beads.csv] voxel_size=[" + voxel + "]"
+        + " downsample=0 threads=0 report=[" + dir + "/report.json] stages=[] more=[] refine");
     count = Table.size("Beads");
     flagged = 0;
     for (i = 0; i < count; i++) if (Table.getString("status", i, "Beads") == "flagged") flagged++;
-    run("Fit Container", "beads=[" + dir + "/beads.csv] output=[" + dir + "/container.json] image= hole_radius=0 residuals=");
+    run("Fit Container", "beads=[" + dir + "/beads.csv] output=[" + dir + "/container.json] image=[] hole_radius=0 residuals=[]");
     lines = lines + name + "," + count + "," + flagged + "," + d2s(Table.get("radius_um", 0, "Container"), 3) + "\n";
     n++;
     print(name + ": " + count + " beads, " + flagged + " flagged");

@@ -29,17 +29,17 @@ if (generated)
     run("Generate Phantom", "preset=" + preset + " seed=" + seed + " output=[" + dir + "] voxel_size=0 after_opening");
 
 // 2. Segment Beads: the whole detection chain; the beads as the table "Beads".
-run("Segment Beads", "tomogram=[" + tomogram + "] output=[" + dir + "/beads.csv] voxel_size= downsample=0 threads=0 report=[" + dir + "/report.json] stages= more= refine");
+run("Segment Beads", "tomogram=[" + tomogram + "] output=[" + dir + "/beads.csv] voxel_size=[] downsample=0 threads=0 report=[" + dir + "/report.json] stages=[] more=[] refine");
 nBeads = Table.size("Beads");
 nFlagged = 0;
 for (i = 0; i < nBeads; i++) if (Table.getString("status", i, "Beads") == "flagged") nFlagged++;
 
 // 3. Fit Container to the beads that touch the wall and the bottom.
-run("Fit Container", "beads=[" + dir + "/beads.csv] output=[" + dir + "/container.json] image= hole_radius=0 residuals=");
+run("Fit Container", "beads=[" + dir + "/beads.csv] output=[" + dir + "/container.json] image=[] hole_radius=0 residuals=[]");
 radius = Table.get("radius_um", 0, "Container");
 
 // 4. Simulate DEM: the paper's protocol with a Table II preset (settle closed, then open).
-run("Simulate DEM", "scene= beads=[" + dir + "/beads.csv] container=[" + dir + "/container.json] preset=" + scene + keep + " seed=1 output=[" + dir + "/sim] threads=0");
+run("Simulate DEM", "scene=[] beads=[" + dir + "/beads.csv] container=[" + dir + "/container.json] preset=" + scene + keep + " seed=1 output=[" + dir + "/sim] threads=0");
 jammed = Table.get("jammed", 0, "Simulation");
 discharged = Table.get("discharged", 0, "Simulation");
 
@@ -52,7 +52,9 @@ run("Compare Configurations", "reference=[" + reference + "] other=[" + dir + "/
 eta = Table.get("eta_um", 0, "Compare");
 matched = Table.get("matched", 0, "Compare");
 
-summary = "tomogram " + tomogram + (generated ? " (phantom " + preset + ", seed " + seed + ")" : "") + "\n"
+source = "";
+if (generated) source = " (phantom " + preset + ", seed " + seed + ")";
+summary = "tomogram " + tomogram + source + "\n"
     + "beads " + nBeads + " (" + nFlagged + " flagged)\n"
     + "container radius_um " + d2s(radius, 2) + "\n"
     + "simulation " + scene + ": jammed " + jammed + ", discharged " + discharged + "\n"

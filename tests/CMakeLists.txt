@@ -28,7 +28,7 @@ foreach(dir IN LISTS concern_dirs)
     TEST_PREFIX "${concern}." PROPERTIES LABELS "native;${concern}" TIMEOUT 600)
 endforeach()
 
-foreach(sub java macros gui cli liggghts)
+foreach(sub java macros gui cli liggghts reliability)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

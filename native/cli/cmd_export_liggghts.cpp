@@ -49,24 +49,24 @@ int run(Args& a) {
     return 0;
 }
 
-const CommandRegistration reg{Command{
-    "export-liggghts", "write the scene as a LIGGGHTS 3.8 deck (MPI) with the same contact law",
-    "usage: tomodem export-liggghts SCENE.json --out DIR [--time-step-s DT] [--tolerance REL]\n"
-    "           [--max-bins N] [--circle-segments N]\n"
-    "\n"
-    "Writes DIR/in.liggghts (SI units: m, s, kg), DIR/beads.data, DIR/meshes/*.stl (cylinder,\n"
-    "bottom plate with the hole, hole tube, shutter), DIR/README.md (how to run it with mpirun),\n"
-    "DIR/export.json (radius bins, atom types, contact-law errors) and DIR/post/ for the dumps.\n"
-    "\n"
-    "  --time-step-s DT      integrate with DT instead of the scene's step (LIGGGHTS' velocity\n"
-    "                        Verlet needs about t_n/400 for e_n within 30 %, see docs/liggghts.md)\n"
-    "  --tolerance REL       every pair's e_n, t_n (and tangential) within REL (default 0.01)\n"
-    "  --max-bins N          at most N radius bins (default 1024); types = bins + frozen + wall\n"
-    "  --circle-segments N   polygon segments of the circular walls (default: facet sag <= 1 %\n"
-    "                        of the smallest radius)\n"
-    "\n"
-    "Read the result back with `tomodem import-liggghts DIR/post/final.dump --out final.csv`.\n",
-    run}};
+const CommandRegistration reg{
+    Command{"export-liggghts", "write the scene as a LIGGGHTS 3.8 deck (MPI) with the same contact law",
+            "usage: tomodem export-liggghts SCENE.json --out DIR [--time-step-s DT] [--tolerance REL]\n"
+            "           [--max-bins N] [--circle-segments N]\n"
+            "\n"
+            "Writes DIR/in.liggghts (SI units: m, s, kg), DIR/beads.data, DIR/meshes/*.stl (cylinder,\n"
+            "bottom plate with the hole, hole tube, shutter), DIR/README.md (how to run it with mpirun),\n"
+            "DIR/export.json (radius bins, atom types, contact-law errors) and DIR/post/ for the dumps.\n"
+            "\n"
+            "  --time-step-s DT      integrate with DT instead of the scene's step (LIGGGHTS' velocity\n"
+            "                        Verlet needs about t_n/400 for e_n within 30 %, see docs/liggghts.md)\n"
+            "  --tolerance REL       every pair's e_n, t_n (and tangential) within REL (default 0.01)\n"
+            "  --max-bins N          at most N radius bins (default 1024); types = bins + frozen + wall\n"
+            "  --circle-segments N   polygon segments of the circular walls (default: facet sag <= 1 %\n"
+            "                        of the smallest radius)\n"
+            "\n"
+            "Read the result back with `tomodem import-liggghts DIR/post/final.dump --out final.csv`.\n",
+            run}};
 
 }  // namespace
 }  // namespace tomodem::cli

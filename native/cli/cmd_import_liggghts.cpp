@@ -36,21 +36,21 @@ int run(Args& a) {
     return 0;
 }
 
-const CommandRegistration reg{Command{
-    "import-liggghts", "read a LIGGGHTS dump back into the bead CSV (ids kept, um)",
-    "usage: tomodem import-liggghts DUMP --out BEADS.csv [--timestep N] [--reference BEADS.csv]\n"
-    "           [--length-unit-m U]\n"
-    "\n"
-    "DUMP: a LIGGGHTS/LAMMPS custom dump with columns id x y z and radius (or diameter),\n"
-    "optionally vx vy vz omegax omegay omegaz, as written by an exported deck (post/*.dump).\n"
-    "Reads the last frame, or the frame of timestep N. Lengths are converted from U metres\n"
-    "(default 1: the SI decks of export-liggghts) to micrometres.\n"
-    "\n"
-    "  --reference BEADS.csv   copy status, flag_reason and quality by id (a simulation keeps\n"
-    "                          provenance); otherwise status is auto\n"
-    "\n"
-    "Beads discharged during the run are absent from the dump and so from BEADS.csv.\n",
-    run}};
+const CommandRegistration reg{
+    Command{"import-liggghts", "read a LIGGGHTS dump back into the bead CSV (ids kept, um)",
+            "usage: tomodem import-liggghts DUMP --out BEADS.csv [--timestep N] [--reference BEADS.csv]\n"
+            "           [--length-unit-m U]\n"
+            "\n"
+            "DUMP: a LIGGGHTS/LAMMPS custom dump with columns id x y z and radius (or diameter),\n"
+            "optionally vx vy vz omegax omegay omegaz, as written by an exported deck (post/*.dump).\n"
+            "Reads the last frame, or the frame of timestep N. Lengths are converted from U metres\n"
+            "(default 1: the SI decks of export-liggghts) to micrometres.\n"
+            "\n"
+            "  --reference BEADS.csv   copy status, flag_reason and quality by id (a simulation keeps\n"
+            "                          provenance); otherwise status is auto\n"
+            "\n"
+            "Beads discharged during the run are absent from the dump and so from BEADS.csv.\n",
+            run}};
 
 }  // namespace
 }  // namespace tomodem::cli

@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <random>
-#include <vector>
 #include <fstream>
+#include <random>
 #include <sstream>
+#include <vector>
 
 namespace tomodem::testing {
 
@@ -30,7 +30,8 @@ std::string run_liggghts(const std::filesystem::path& dir, int ranks, int timeou
     if (ranks > 1) {
         const std::string mpirun = find_program("mpirun");
         if (mpirun.empty()) return "mpirun is not installed (it comes with liggghts' openmpi)";
-        cmd += mpirun + (::geteuid() == 0 ? " --allow-run-as-root" : "") + " --oversubscribe --mca mpi_yield_when_idle 1 -np " + std::to_string(ranks) + " ";
+        cmd += mpirun + (::geteuid() == 0 ? " --allow-run-as-root" : "") +
+               " --oversubscribe --mca mpi_yield_when_idle 1 -np " + std::to_string(ranks) + " ";
     }
     cmd += lig + " -in in.liggghts -log log.liggghts -echo none -screen run.screen > run.out 2>&1";
     const int rc = std::system(cmd.c_str());
@@ -74,8 +75,8 @@ Scene small_hourglass(int n, std::uint32_t seed, double dt, double settle_s, dou
     std::uniform_real_distribution<double> jitter(-20.0, 20.0);
     std::int64_t id = 1;
     // Beads in the hole tube, immobilised while it is closed.
-    const std::vector<double> tube = hole_radius_um >= 940 ? std::vector<double>{-620.0, 0.0, 620.0}
-                                                             : std::vector<double>{0.0};
+    const std::vector<double> tube =
+        hole_radius_um >= 940 ? std::vector<double>{-620.0, 0.0, 620.0} : std::vector<double>{0.0};
     for (double x : tube) {
         Bead b;
         b.id = id++;

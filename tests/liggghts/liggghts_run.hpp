@@ -2,8 +2,8 @@
 // mpirun for several ranks) on an exported deck, and small scene builders.
 #pragma once
 
-#include <filesystem>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 
 #include "tomodem/scene.hpp"

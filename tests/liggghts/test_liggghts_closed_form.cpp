@@ -184,8 +184,8 @@ TEST(LiggghtsClosedForm, RestingOverlapIsWeightOverStiffness) {
     const double plate = r - f.beads[0].centre_um[2];
     const double low_plate = r2 - f.beads[1].centre_um[2];
     const double between = 2 * r2 - (f.beads[2].centre_um[2] - f.beads[1].centre_um[2]);
-    std::printf("resting overlap: %.6g um (m g / k_n = %.6g um); column %.6g and %.6g um (%.6g)\n", plate, d1, low_plate,
-                between, 2 * d1);
+    std::printf("resting overlap: %.6g um (m g / k_n = %.6g um); column %.6g and %.6g um (%.6g)\n", plate, d1,
+                low_plate, between, 2 * d1);
     EXPECT_NEAR(plate / d1, 1.0, 1e-4);
     EXPECT_NEAR(low_plate / (2 * d1), 1.0, 1e-4);
     EXPECT_NEAR(between / (2 * d1), 1.0, 1e-4);

@@ -62,9 +62,10 @@ TEST(LiggghtsRoundTrip, HourglassDrainsAndReadsBackOnOneAndTwoRanks) {
     const Outcome two = run(s, 2, "rt2");
     ASSERT_FALSE(one.final.beads.empty());
     ASSERT_FALSE(two.final.beads.empty());
-    std::printf("discharged: %d (1 rank), %d (2 ranks) of %zu; eta(1 vs 2 ranks) after settling %.3g um, final %.3g um\n",
-                one.discharged, two.discharged, s.beads.size(), eta_um(one.settle.beads, two.settle.beads),
-                eta_um(one.final.beads, two.final.beads));
+    std::printf(
+        "discharged: %d (1 rank), %d (2 ranks) of %zu; eta(1 vs 2 ranks) after settling %.3g um, final %.3g um\n",
+        one.discharged, two.discharged, s.beads.size(), eta_um(one.settle.beads, two.settle.beads),
+        eta_um(one.final.beads, two.final.beads));
 
     std::map<std::int64_t, Bead> initial;
     for (const Bead& b : s.beads) initial[b.id] = b;

@@ -85,12 +85,14 @@ TEST(LiggghtsCrossValidation, RestingOverlapsAgreeBetweenTheEngines) {
     const double K = (kPi * kPi + std::pow(std::log(0.001), 2)) / (4e-4 * 4e-4);
     const double d1 = 9.81 / K * 1e6;
     for (int i = 0; i < 3; ++i) {
-        std::printf("bead %d: z TomoDEM %.9f um, LIGGGHTS %.9f um\n", i + 1, t.beads[i].centre_um[2], l[i].centre_um[2]);
+        std::printf("bead %d: z TomoDEM %.9f um, LIGGGHTS %.9f um\n", i + 1, t.beads[i].centre_um[2],
+                    l[i].centre_um[2]);
     }
     const double tom_plate = 250 - t.beads[0].centre_um[2], lig_plate = 250 - l[0].centre_um[2];
     const double tom_between = 600 - (t.beads[2].centre_um[2] - t.beads[1].centre_um[2]);
     const double lig_between = 600 - (l[2].centre_um[2] - l[1].centre_um[2]);
-    std::printf("overlap on the plate: TomoDEM %.6g um, LIGGGHTS %.6g um, m g / k_n %.6g um\n", tom_plate, lig_plate, d1);
+    std::printf("overlap on the plate: TomoDEM %.6g um, LIGGGHTS %.6g um, m g / k_n %.6g um\n", tom_plate, lig_plate,
+                d1);
     std::printf("overlap in the column: TomoDEM %.6g um, LIGGGHTS %.6g um, 2 m g / k_n %.6g um\n", tom_between,
                 lig_between, 2 * d1);
     EXPECT_NEAR(tom_plate / d1, 1.0, 1e-3);
@@ -179,7 +181,8 @@ HourglassComparison compare_hourglass(double hole_radius_um, std::uint32_t seed,
         lig_count.emplace_back(ts * dt, static_cast<int>(b.size()));
         if (ts < before) continue;
         for (const Bead& q : b) {
-            lig_max_speed = std::max(lig_max_speed, std::hypot(q.velocity_um_s[0], q.velocity_um_s[1], q.velocity_um_s[2]) * 1e-6);
+            lig_max_speed =
+                std::max(lig_max_speed, std::hypot(q.velocity_um_s[0], q.velocity_um_s[1], q.velocity_um_s[2]) * 1e-6);
         }
     }
     const int lig_before = lig_count.at(static_cast<std::size_t>(before / x.snapshot_every_steps)).second;
@@ -195,18 +198,22 @@ HourglassComparison compare_hourglass(double hole_radius_um, std::uint32_t seed,
     const double eta_final = eta_um(tom.beads, lig_final, &paired_final);
     const double fall = eta_um(s.beads, tom_settle);
     const auto d_tom = displacements(s.beads, tom_settle), d_lig = displacements(s.beads, lig_settle);
-    std::printf("hourglass (hole radius %g um), %d beads, dt %g s, %d LIGGGHTS types (worst e_n %.3g %%, t_n %.3g %%)\n",
-                hole_radius_um, n, dt, x.binning.n_types, 100 * x.binning.max_error_e_n, 100 * x.binning.max_error_t_n);
-    std::printf("  jammed: TomoDEM %d, LIGGGHTS %d (max speed over the last 20 ms %.3g m/s); discharged: TomoDEM %d, LIGGGHTS %d\n",
-                tom.jammed, lig_jammed, lig_max_speed, tom_discharged, lig_discharged);
+    std::printf(
+        "hourglass (hole radius %g um), %d beads, dt %g s, %d LIGGGHTS types (worst e_n %.3g %%, t_n %.3g %%)\n",
+        hole_radius_um, n, dt, x.binning.n_types, 100 * x.binning.max_error_e_n, 100 * x.binning.max_error_t_n);
+    std::printf(
+        "  jammed: TomoDEM %d, LIGGGHTS %d (max speed over the last 20 ms %.3g m/s); discharged: TomoDEM %d, LIGGGHTS "
+        "%d\n",
+        tom.jammed, lig_jammed, lig_max_speed, tom_discharged, lig_discharged);
     std::printf("  beads left at 10 ms snapshots (t, TomoDEM, LIGGGHTS):");
     for (std::size_t i = 0; i < lig_count.size() && i < tom_count.size(); ++i) {
         std::printf(" (%.2f %d %d)", lig_count[i].first, tom_count[i].second, lig_count[i].second);
     }
-    std::printf("\n  settle displacement median/90%%: TomoDEM %.1f/%.1f um, LIGGGHTS %.1f/%.1f um\n", quantile(d_tom, 0.5),
-                quantile(d_tom, 0.9), quantile(d_lig, 0.5), quantile(d_lig, 0.9));
-    std::printf("  eta between engines: after settling %.1f um (%d beads; eta of the fall %.1f um), final %.1f um (%d beads)\n",
-                eta_settle, paired_settle, fall, eta_final, paired_final);
+    std::printf("\n  settle displacement median/90%%: TomoDEM %.1f/%.1f um, LIGGGHTS %.1f/%.1f um\n",
+                quantile(d_tom, 0.5), quantile(d_tom, 0.9), quantile(d_lig, 0.5), quantile(d_lig, 0.9));
+    std::printf(
+        "  eta between engines: after settling %.1f um (%d beads; eta of the fall %.1f um), final %.1f um (%d beads)\n",
+        eta_settle, paired_settle, fall, eta_final, paired_final);
     EXPECT_EQ(tom.jammed, lig_jammed);
     // A discharge count is one realisation of a chaotic flow: within twice its
     // Poisson spread (plus 2) of each other.

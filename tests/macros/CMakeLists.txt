@@ -64,3 +64,4 @@ tomodem_macro_test(exit_message 1 "failed: .*stopping on purpose" ABSENT "not re
 tomodem_macro_test(plugin_throws 1 "IllegalStateException: thrown on purpose by the macro tests"
   ABSENT "not reached" IMAGEJ ${test_ij})
 tomodem_macro_test(corrupt_tiff 1 "failed: .*corrupt\\.tif: .*TIFF" ABSENT "not reached" ARG ${work})
+include(${CMAKE_CURRENT_SOURCE_DIR}/suite.cmake)

@@ -100,13 +100,13 @@ std::vector<bool> initially_frozen_beads(const Scene& scene);
 
 struct LiggghtsExport {
     LiggghtsBinning binning;
-    std::vector<std::string> files;   // written, relative to the deck folder
+    std::vector<std::string> files;  // written, relative to the deck folder
     std::int64_t total_steps = 0;
     std::int64_t snapshot_every_steps = 0;  // 0: no periodic dump
     double time_step_s = 0.0;
     int n_frozen = 0;
     int circle_segments = 0;
-    double facet_sag_um = 0.0;        // largest distance of a circular wall's facet inside its circle
+    double facet_sag_um = 0.0;  // largest distance of a circular wall's facet inside its circle
 };
 
 // Checks the scene (finite values, positive radii, unique ids, centres inside
@@ -114,8 +114,7 @@ struct LiggghtsExport {
 // one) and writes the deck into dir (created if missing): in.liggghts,
 // beads.data, meshes/*.stl, README.md, export.json, post/. Every file is
 // written atomically. Throws InvalidInput naming the bead id or key.
-LiggghtsExport export_liggghts(const Scene& scene, const std::string& dir,
-                               const LiggghtsExportOptions& options = {});
+LiggghtsExport export_liggghts(const Scene& scene, const std::string& dir, const LiggghtsExportOptions& options = {});
 
 // One frame of a LIGGGHTS/LAMMPS custom dump, converted to the contract's
 // units (micrometres, um/s). Needs columns id, x, y, z and radius (or
@@ -130,12 +129,10 @@ struct LiggghtsDumpFrame {
 // the timesteps present if it is missing). Every malformed line is reported
 // as "<name> line N: ...". length_unit_m: metres per dump length unit (1 for
 // the exported decks, which use SI units).
-LiggghtsDumpFrame read_liggghts_dump(const std::string& path,
-                                     std::optional<std::int64_t> timestep = std::nullopt,
+LiggghtsDumpFrame read_liggghts_dump(const std::string& path, std::optional<std::int64_t> timestep = std::nullopt,
                                      double length_unit_m = 1.0);
 LiggghtsDumpFrame parse_liggghts_dump(std::istream& in, const std::string& name,
-                                      std::optional<std::int64_t> timestep = std::nullopt,
-                                      double length_unit_m = 1.0);
+                                      std::optional<std::int64_t> timestep = std::nullopt, double length_unit_m = 1.0);
 
 // Copies status, flag_reason, quality and shape from reference beads of the
 // same id (a simulation keeps provenance, CONTRACT.md); returns how many

@@ -8,6 +8,7 @@ NormalPropagator::NormalPropagator(double restitution, double contact_time_s, do
     : a_(-std::log(restitution) / contact_time_s),
       wd_(std::numbers::pi / contact_time_s),
       w0sq_(wd_ * wd_ + a_ * a_),
+      inv_w0sq_(1.0 / w0sq_),
       dt_(dt) {
     const double E = std::exp(-a_ * dt), c = std::cos(wd_ * dt), s = std::sin(wd_ * dt);
     phi_[0] = E * (c + a_ / wd_ * s);
@@ -81,7 +82,7 @@ NormalStep NormalPropagator::step_general(double d0, double v0, double b) const 
         }
         r.d1 = d, r.v1 = v;
     } else {
-        const double eq = b / w0sq_, y0 = d0 - eq;
+        const double eq = b * inv_w0sq_, y0 = d0 - eq;
         double d = eq + phi_[0] * y0 + phi_[1] * v0;
         double v = phi_[2] * y0 + phi_[3] * v0;
         r.time_in_contact = dt;

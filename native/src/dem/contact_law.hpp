@@ -32,7 +32,7 @@ public:
     NormalStep step(double d0, double v0, double b) const {
         // The common case inline: in contact over the whole step.
         if (d0 >= 0.0) {
-            const double eq = b / w0sq_, y0 = d0 - eq;
+            const double eq = b * inv_w0sq_, y0 = d0 - eq;
             const double d = eq + phi_[0] * y0 + phi_[1] * v0;
             if (d >= 0.0) {
                 NormalStep r;
@@ -61,7 +61,7 @@ private:
     // First instant in (0, tau] where the contact trajectory reaches d = 0.
     double exit_time(double d0, double v0, double b, double tau) const;
 
-    double a_, wd_, w0sq_, dt_;
+    double a_, wd_, w0sq_, inv_w0sq_, dt_;
     double phi_[4];  // exact propagator over dt: [y, v] -> [y, v], y = d - b/w0^2
 };
 

@@ -174,6 +174,9 @@ public:
             inv_I_[i] = 1.0 / (0.4 * mass_[i] * r_[i] * r_[i]);
             rsum += r_[i];
         }
+        inv_dt_ = 1.0 / dt_;
+        inv_m_dt_.resize(n);
+        for (std::size_t i = 0; i < n; ++i) inv_m_dt_[i] = inv_m_[i] / dt_;
         skin_ = opt.skin_rel * (n ? rsum / n : 1e-4);
         mu_ = m.friction;
         w0sq_ = prop_.w0_squared();
@@ -208,12 +211,18 @@ private:
     std::vector<V3> x_, v_, w_, x0_;  // x0_: positions at the last rebuild
     std::vector<V3> jtot_;            // total contact impulse of the last step
     std::vector<double> r_, inv_m_, mass_, inv_I_;
+    std::vector<double> inv_m_dt_;  // inv_m_ / dt
+    double inv_dt_;
     std::vector<char> fixed_, alive_;
 
     std::vector<PairSlot> pairs_;
     std::vector<WallSlot> wall_pairs_;
     std::vector<Impulse> pair_out_, wall_out_;
     std::vector<BeadSum> acc_;  // per-bead sums of the one-thread path
+    // Rebuild buffers, kept to avoid allocating.
+    std::vector<int> live_, cell_head_, cell_next_;
+    std::vector<PairSlot> new_pairs_;
+    std::vector<WallSlot> new_walls_;
     std::vector<int> free_;     // free beads present, in index order
     // Per bead, the contacts touching it in a fixed order (CSR): pair index,
     // negated-minus-one when the bead is j.
@@ -246,14 +255,17 @@ void Engine::rebuild() {
     // Cell grid sized from the radii present.
     double rmax = 0.0;
     V3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-    std::vector<int> live;
+    // Buffers are members so a rebuild allocates nothing once they have grown.
+    std::vector<int>& live = live_;
+    live.clear();
     for (int i = 0; i < n; ++i) {
         if (!alive_[i]) continue;
         live.push_back(i);
         rmax = std::max(rmax, r_[i]);
         for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], x_[i][d]), hi[d] = std::max(hi[d], x_[i][d]);
     }
-    std::vector<PairSlot> np;
+    std::vector<PairSlot>& np = new_pairs_;
+    np.clear();
     if (!live.empty()) {
         const double cs = 2.0 * rmax + skin_;
         std::array<long, 3> dim{};
@@ -265,7 +277,8 @@ void Engine::rebuild() {
         auto cell_of = [&](int i, int d) {
             return std::min(dim[d] - 1, static_cast<long>((x_[i][d] - lo[d]) / cs));
         };
-        std::vector<int> head(ncell, -1), next(n, -1);
+        std::vector<int>&head = cell_head_, &next = cell_next_;
+        head.assign(ncell, -1), next.assign(n, -1);
         // Insert in reverse so each cell lists beads in increasing index.
         for (auto it = live.rbegin(); it != live.rend(); ++it) {
             const int i = *it;
@@ -273,6 +286,7 @@ void Engine::rebuild() {
             next[i] = head[c], head[c] = i;
         }
         for (int i : live) {
+            const std::size_t first = np.size();
             const long ci = cell_of(i, 0), cj = cell_of(i, 1), ck = cell_of(i, 2);
             for (long dk = -1; dk <= 1; ++dk)
                 for (long dj = -1; dj <= 1; ++dj)
@@ -286,10 +300,10 @@ void Engine::rebuild() {
                             if (dot(d, d) < reach * reach) np.push_back({i, j, {0, 0, 0}, {0, 0, 0}});
                         }
                     }
+            // Beads i come in increasing order: sorting each one's partners
+            // orders the whole list by (i, j).
+            std::sort(np.begin() + first, np.end(), [](const PairSlot& a, const PairSlot& b) { return a.j < b.j; });
         }
-        std::sort(np.begin(), np.end(), [](const PairSlot& a, const PairSlot& b) {
-            return a.i != b.i ? a.i < b.i : a.j < b.j;
-        });
     }
     // Keep the tangential history of contacts that persist.
     for (std::size_t a = 0, b = 0; a < np.size() && b < pairs_.size();) {
@@ -300,7 +314,8 @@ void Engine::rebuild() {
     }
     pairs_.swap(np);
 
-    std::vector<WallSlot> nw;
+    std::vector<WallSlot>& nw = new_walls_;
+    nw.clear();
     for (int i : live) {
         if (fixed_[i]) continue;
         for (int wall = 0; wall < dem::kWallCount; ++wall) {
@@ -355,17 +370,22 @@ void Engine::rebuild() {
 inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double fn, double mt,
                            double kt_per_m, double gt_per_m, double mu) {
     const V3 ut = u - dot(u, n) * n;
-    const double old = norm(xi);
-    xi = xi - dot(xi, n) * n;
-    const double now = norm(xi);
-    if (now > 0.0) xi = (old / now) * xi;
+    // Rotate the spring into the tangent plane keeping its length: one square
+    // root of the length ratio instead of two lengths; nothing to do for a new one.
+    const double old2 = dot(xi, xi);
+    if (old2 > 0.0) {
+        xi = xi - dot(xi, n) * n;
+        const double now2 = dot(xi, xi);
+        if (now2 > 0.0) xi = std::sqrt(old2 / now2) * xi;
+    }
     xi = xi + tau * ut;
     const double kt = kt_per_m * mt, gt = gt_per_m * mt;
     V3 ft = -kt * xi - gt * ut;
+    // Coulomb cap compared squared: the square root only for a sliding contact.
     const double cap = mu * std::max(fn, 0.0);
-    const double f = norm(ft);
-    if (f > cap) {
-        ft = f > 0.0 ? (cap / f) * ft : V3{0, 0, 0};
+    const double f2 = dot(ft, ft);
+    if (f2 > cap * cap) {
+        ft = (cap / std::sqrt(f2)) * ft;
         xi = (-1.0 / kt) * (ft + gt * ut);
     }
     return ft;
@@ -373,7 +393,7 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
 
 // One pair's impulses over the step (docs/dem.md, "Integration"); false when
 // the pair does not touch within the step (its history is then cleared).
-inline bool Engine::pair_impulse(PairSlot& p, Impulse& out, double& max_ov) const {
+[[gnu::always_inline]] inline bool Engine::pair_impulse(PairSlot& p, Impulse& out, double& max_ov) const {
     const double dt = dt_;
     const int i = p.i, j = p.j;
     const V3 d = x_[i] - x_[j];
@@ -382,12 +402,12 @@ inline bool Engine::pair_impulse(PairSlot& p, Impulse& out, double& max_ov) cons
         p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
         return false;
     }
-    const double dist = std::sqrt(d2);
-    const V3 n = (1.0 / dist) * d;  // from j to i
+    const double dist = std::sqrt(d2), inv_dist = 1.0 / dist;
+    const V3 n = inv_dist * d;  // from j to i
     const double ov = p.rsum - dist;
     const V3 vrel = v_[i] - v_[j];
     const double vn = dot(vrel, n);
-    if (ov < 0.0 && ov - vn * dt + 0.5 * dt * dt * (2.0 * acc_bound_ + dot(vrel, vrel) / dist) < 0.0) {
+    if (ov < 0.0 && ov - vn * dt + 0.5 * dt * dt * (2.0 * acc_bound_ + dot(vrel, vrel) * inv_dist) < 0.0) {
         // Apart, and cannot touch within this step.
         p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
         return false;
@@ -395,13 +415,13 @@ inline bool Engine::pair_impulse(PairSlot& p, Impulse& out, double& max_ov) cons
     // External acceleration of each bead: gravity and the bead's other
     // contacts, at their previous step's mean force. With it a pack at
     // rest is an exact fixed point (each contact balances the rest).
-    const V3 ai = fixed_[i] ? V3{0, 0, 0} : g_ + (inv_m_[i] / dt) * (jtot_[i] - p.j_prev);
-    const V3 aj = fixed_[j] ? V3{0, 0, 0} : g_ + (inv_m_[j] / dt) * (jtot_[j] + p.j_prev);
+    const V3 ai = fixed_[i] ? V3{0, 0, 0} : g_ + inv_m_dt_[i] * (jtot_[i] - p.j_prev);
+    const V3 aj = fixed_[j] ? V3{0, 0, 0} : g_ + inv_m_dt_[j] * (jtot_[j] + p.j_prev);
     const V3 arel = ai - aj;
     // The pair's separation also curves by its tangential motion
     // (|v_t|^2 / distance), which keeps the free-flight part second order.
     const double vt2 = std::max(0.0, dot(vrel, vrel) - vn * vn);
-    const dem::NormalStep s = prop_.step(ov, -vn, -dot(arel, n) - vt2 / dist);
+    const dem::NormalStep s = prop_.step(ov, -vn, -dot(arel, n) - vt2 * inv_dist);
     if (s.time_in_contact <= 0.0) {
         p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
         return false;
@@ -415,7 +435,7 @@ inline bool Engine::pair_impulse(PairSlot& p, Impulse& out, double& max_ov) cons
     V3 ft{0, 0, 0};
     if (mu_ > 0.0) {
         const V3 u = vrel - cross(r_[i] * w_[i] + r_[j] * w_[j], n);
-        ft = tangential_force(p.xi, n, u, s.time_in_contact, Jn / dt, 2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
+        ft = tangential_force(p.xi, n, u, s.time_in_contact, Jn * inv_dt_, 2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
     }
     const V3 nxf = cross(n, ft);
     out.J = Jn * nm + dt * ft;
@@ -429,7 +449,7 @@ inline bool Engine::pair_impulse(PairSlot& p, Impulse& out, double& max_ov) cons
 }
 
 // One wall contact's impulses over the step; false when not touching.
-inline bool Engine::wall_impulse(WallSlot& p, Impulse& out, double& max_ov) const {
+[[gnu::always_inline]] inline bool Engine::wall_impulse(WallSlot& p, Impulse& out, double& max_ov) const {
     const double dt = dt_;
     const int i = p.i;
     const dem::WallContact c = walls_.contact(p.wall, x_[i], r_[i]);
@@ -439,7 +459,7 @@ inline bool Engine::wall_impulse(WallSlot& p, Impulse& out, double& max_ov) cons
         const V3 vt = v_[i] - dot(v_[i], n) * n - dot(v_[i], c.along) * c.along;
         curve = c.curvature * dot(vt, vt);
     }
-    const V3 ai = g_ + (inv_m_[i] / dt) * (jtot_[i] - p.j_prev);
+    const V3 ai = g_ + inv_m_dt_[i] * (jtot_[i] - p.j_prev);
     const dem::NormalStep s = prop_.step(c.overlap, -dot(v_[i], n), -dot(ai, n) + curve);
     if (s.time_in_contact <= 0.0) {
         p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
@@ -451,7 +471,7 @@ inline bool Engine::wall_impulse(WallSlot& p, Impulse& out, double& max_ov) cons
     V3 ft{0, 0, 0};
     if (mu_ > 0.0) {
         const V3 u = v_[i] - cross(r_[i] * w_[i], n);
-        ft = tangential_force(p.xi, n, u, s.time_in_contact, Jn / dt, 2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
+        ft = tangential_force(p.xi, n, u, s.time_in_contact, Jn * inv_dt_, 2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
     }
     out.J = Jn * nm + dt * ft;
     out.P = Pn * nm + 0.5 * dt * dt * ft;
@@ -475,10 +495,13 @@ void Engine::step() {
     reach_ = 2.0 * step_max_speed_ * dt + 0.5 * dt * dt * 2.0 * acc_bound_;
     // A free bead moves by its summed impulses; J, P, T are summed in the
     // bead's fixed contact order (pairs by index, then walls), whichever path.
-    auto integrate = [&](int i, const V3& J, const V3& P, const V3& T) {
+    // The maxima are passed in, not captured: inside the parallel loop they
+    // must be the reduction's private copies.
+    auto integrate = [this, dt, &gdt, &gdt2](int i, const V3& J, const V3& P, const V3& T, double& max_a2, double& max_v2,
+                                             double& max_d2) {
         const double im = inv_m_[i];
         jtot_[i] = J;
-        const V3 acc = g_ + (im / dt) * J;
+        const V3 acc = g_ + inv_m_dt_[i] * J;
         max_a2 = std::max(max_a2, dot(acc, acc));
         x_[i] = x_[i] + dt * v_[i] + gdt2 + im * P;
         v_[i] = v_[i] + gdt + im * J;
@@ -507,7 +530,7 @@ void Engine::step() {
             BeadSum& a = acc_[p.i];
             a.J = a.J + o.J, a.P = a.P + o.P, a.T = a.T + o.Ti;
         }
-        for (int i : free_) integrate(i, acc_[i].J, acc_[i].P, acc_[i].T);
+        for (int i : free_) integrate(i, acc_[i].J, acc_[i].P, acc_[i].T, max_a2, max_v2, max_d2);
     } else {
 #pragma omp parallel num_threads(threads_)
         {
@@ -542,7 +565,7 @@ void Engine::step() {
                     if (o.overlap_rel == -1.0) continue;
                     J = J + o.J, P = P + o.P, T = T + o.Ti;
                 }
-                integrate(i, J, P, T);
+                integrate(i, J, P, T, max_a2, max_v2, max_d2);
             }
         }
     }

@@ -117,7 +117,11 @@ BeadList parse_beads_csv(const std::string& text, const std::string& name) {
         if (line_no == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line = line.substr(3);  // UTF-8 BOM
         if (line.find_first_not_of(" \t") == std::string::npos) continue;
         const auto fields = split_csv_line(line);
-        for (std::size_t i = 0; i < fields.size(); ++i) col.emplace(fields[i], i);
+        for (std::size_t i = 0; i < fields.size(); ++i) {
+            if (!col.emplace(fields[i], i).second) {
+                throw InvalidInput(where(name, line_no) + ": column '" + fields[i] + "' appears twice in the header");
+            }
+        }
         break;
     }
     if (col.empty()) throw InvalidInput(name + ": empty file, expected a header id,x_um,y_um,z_um,r_um,status");

@@ -34,6 +34,11 @@ nlohmann::json parse(const std::string& text, const std::string& name) {
         std::string what = e.what();
         if (const auto p = what.find("parse error"); p != std::string::npos) what = what.substr(p);
         throw InvalidInput(name + " line " + std::to_string(line) + ": not valid JSON (" + what + ")");
+    } catch (const nlohmann::json::exception& e) {
+        // A number too large for a double ("1e400") and the like.
+        std::string what = e.what();
+        if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
+        throw InvalidInput(name + ": not valid JSON (" + what + ")");
     }
 }
 

@@ -25,7 +25,9 @@ double bead_mass_kg(double radius_um, double density_kg_m3) {
     return density_kg_m3 * 4.0 / 3.0 * kPi * r * r * r;
 }
 
-double effective_mass(double a, double b) { return a * b / (a + b); }
+double effective_mass(double a, double b) {
+    return a * b / (a + b);
+}
 
 struct LawPair {
     double e_n, t_n, e_t, t_t;
@@ -64,8 +66,10 @@ void check_material(const Material& m) {
         throw InvalidInput("scene material." + key + " = " + std::to_string(v) + ": " + why);
     };
     if (!(m.restitution > 0.0 && m.restitution <= 1.0)) bad("restitution", m.restitution, "must lie in (0, 1]");
-    if (!(m.contact_time_s > 0.0) || !std::isfinite(m.contact_time_s)) bad("contact_time_s", m.contact_time_s, "must be positive");
-    if (!(m.density_kg_m3 > 0.0) || !std::isfinite(m.density_kg_m3)) bad("density_kg_m3", m.density_kg_m3, "must be positive");
+    if (!(m.contact_time_s > 0.0) || !std::isfinite(m.contact_time_s))
+        bad("contact_time_s", m.contact_time_s, "must be positive");
+    if (!(m.density_kg_m3 > 0.0) || !std::isfinite(m.density_kg_m3))
+        bad("density_kg_m3", m.density_kg_m3, "must be positive");
     if (!(m.friction >= 0.0) || !std::isfinite(m.friction)) bad("friction", m.friction, "must be >= 0");
     const double et = liggghts_tangential_restitution(m), tt = liggghts_tangential_contact_time_s(m);
     if (!(et > 0.0 && et <= 1.0)) bad("tangential_restitution", et, "must lie in (0, 1]");
@@ -109,9 +113,8 @@ LiggghtsBinning bin_radii_for_liggghts(const Scene& scene, const std::vector<boo
     const std::size_t n = scene.beads.size();
     std::vector<std::size_t> order(n);
     std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-        return scene.beads[a].radius_um < scene.beads[b].radius_um;
-    });
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return scene.beads[a].radius_um < scene.beads[b].radius_um; });
     std::vector<double> mass(n);
     for (std::size_t i = 0; i < n; ++i) mass[i] = bead_mass_kg(scene.beads[order[i]].radius_um, mat.density_kg_m3);
 
@@ -136,8 +139,10 @@ LiggghtsBinning bin_radii_for_liggghts(const Scene& scene, const std::vector<boo
         double qlo = std::log(q), qhi = 0.5 * std::log(mass.back() / mass.front()) + 1e-9;
         for (int it = 0; it < 100; ++it) {
             const double mid = 0.5 * (qlo + qhi);
-            if (static_cast<int>(greedy_bin_starts(mass, std::exp(mid)).size()) > options.max_radius_bins) qlo = mid;
-            else qhi = mid;
+            if (static_cast<int>(greedy_bin_starts(mass, std::exp(mid)).size()) > options.max_radius_bins)
+                qlo = mid;
+            else
+                qhi = mid;
         }
         q = std::exp(qhi);
         starts = greedy_bin_starts(mass, q);
@@ -227,8 +232,8 @@ LiggghtsBinning bin_radii_for_liggghts(const Scene& scene, const std::vector<boo
     out.max_error_t_n = normal.contact_time_rel;
     out.max_error_e_t = tangential.restitution_rel;
     out.max_error_t_t = tangential.contact_time_rel;
-    out.within_tolerance = std::max({out.max_error_e_n, out.max_error_t_n, out.max_error_e_t,
-                                     out.max_error_t_t}) <= options.tolerance_rel * (1.0 + 1e-9);
+    out.within_tolerance = std::max({out.max_error_e_n, out.max_error_t_n, out.max_error_e_t, out.max_error_t_t}) <=
+                           options.tolerance_rel * (1.0 + 1e-9);
     return out;
 }
 

@@ -27,14 +27,24 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kUm = 1e-6;  // metres per micrometre
 
-Vec3 add(const Vec3& a, const Vec3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-Vec3 mul(const Vec3& a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec3 add(const Vec3& a, const Vec3& b) {
+    return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+}
+Vec3 sub(const Vec3& a, const Vec3& b) {
+    return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+Vec3 mul(const Vec3& a, double s) {
+    return {a[0] * s, a[1] * s, a[2] * s};
+}
+double dot(const Vec3& a, const Vec3& b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 Vec3 cross(const Vec3& a, const Vec3& b) {
     return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
-double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+double norm(const Vec3& a) {
+    return std::sqrt(dot(a, a));
+}
 Vec3 unit(const Vec3& a, const std::string& what) {
     const double l = norm(a);
     if (!(l > 0.0) || !std::isfinite(l)) throw InvalidInput("scene container." + what + " is not a direction");
@@ -131,7 +141,9 @@ Geometry resolve(const Container& c) {
     return g;
 }
 
-std::string where_bead(const Bead& b) { return "scene bead id " + std::to_string(b.id); }
+std::string where_bead(const Bead& b) {
+    return "scene bead id " + std::to_string(b.id);
+}
 
 void validate(const Scene& s, const Geometry& g, double dt) {
     std::set<std::int64_t> ids;
@@ -141,13 +153,14 @@ void validate(const Scene& s, const Geometry& g, double dt) {
                          b.angular_velocity_rad_s[2]}) {
             if (!std::isfinite(v)) throw InvalidInput(where_bead(b) + ": non-finite position or velocity");
         }
-        if (!(b.radius_um > 0.0) || !std::isfinite(b.radius_um)) throw InvalidInput(where_bead(b) + ": radius must be positive");
+        if (!(b.radius_um > 0.0) || !std::isfinite(b.radius_um))
+            throw InvalidInput(where_bead(b) + ": radius must be positive");
         if (b.id <= 0) throw InvalidInput(where_bead(b) + ": id must be positive");
         if (!ids.insert(b.id).second) throw InvalidInput(where_bead(b) + ": duplicate id");
         const double z = g.height(b.centre_um);
         const bool in_cylinder = z >= 0.0 && g.axis_distance(b.centre_um) <= g.radius;
-        const bool in_tube = g.hole_radius > 0.0 && z < 0.0 && z >= -g.hole_depth &&
-                             g.hole_axis_distance(b.centre_um) <= g.hole_radius;
+        const bool in_tube =
+            g.hole_radius > 0.0 && z < 0.0 && z >= -g.hole_depth && g.hole_axis_distance(b.centre_um) <= g.hole_radius;
         if (!in_cylinder && !in_tube) throw InvalidInput(where_bead(b) + ": centre lies outside the container");
     }
     if (!(dt > 0.0) || !std::isfinite(dt)) throw InvalidInput("scene time_step_s must be positive");
@@ -157,8 +170,10 @@ void validate(const Scene& s, const Geometry& g, double dt) {
         if (!(p.duration_s > 0.0) || !std::isfinite(p.duration_s)) {
             throw InvalidInput("scene phase '" + p.name + "': duration_s must be positive");
         }
-        if (std::llround(p.duration_s / dt) < 1) throw InvalidInput("scene phase '" + p.name + "' is shorter than one step");
-        if (p.hole == HoleState::Open) opened = true;
+        if (std::llround(p.duration_s / dt) < 1)
+            throw InvalidInput("scene phase '" + p.name + "' is shorter than one step");
+        if (p.hole == HoleState::Open)
+            opened = true;
         else if (opened) {
             throw InvalidInput("scene phase '" + p.name +
                                "': LIGGGHTS export supports closed phases only before the first open one");
@@ -241,8 +256,8 @@ Meshes build_meshes(const Geometry& g, const Scene& s, int nseg, double headroom
     rings.push_back(r_out);
     if (g.hole_radius <= 0.0) {  // no hole: close the centre with a fan
         for (int k = 0; k < nseg; ++k) {
-            m.bottom.tris.push_back({g.hole_centre, ring_point(g.hole_centre, rings[0], k),
-                                     ring_point(g.hole_centre, rings[0], k + 1)});
+            m.bottom.tris.push_back(
+                {g.hole_centre, ring_point(g.hole_centre, rings[0], k), ring_point(g.hole_centre, rings[0], k + 1)});
         }
     }
     for (std::size_t i = 0; i + 1 < rings.size(); ++i) {
@@ -305,7 +320,9 @@ std::string phase_file(const std::string& name) {
 
 // tangential_damping is on by default in hooke/stiffness; said explicitly in
 // pair_style, where the keyword is accepted before the wall list is not.
-std::string wall_model() { return "model hooke/stiffness tangential history"; }
+std::string wall_model() {
+    return "model hooke/stiffness tangential history";
+}
 
 }  // namespace
 
@@ -372,7 +389,8 @@ LiggghtsExport export_liggghts(const Scene& scene, const std::string& dir, const
     {
         std::ostringstream o;
         o << "LIGGGHTS data file written by TomoDEM " << version() << " (atom_style granular, SI units)\n\n"
-          << scene.beads.size() << " atoms\n" << bin.n_types << " atom types\n\n";
+          << scene.beads.size() << " atoms\n"
+          << bin.n_types << " atom types\n\n";
         o << g17(lo[0] * kUm) << ' ' << g17(hi[0] * kUm) << " xlo xhi\n"
           << g17(lo[1] * kUm) << ' ' << g17(hi[1] * kUm) << " ylo yhi\n"
           << g17(lo[2] * kUm) << ' ' << g17(hi[2] * kUm) << " zlo zhi\n\nAtoms\n\n";
@@ -400,7 +418,8 @@ LiggghtsExport export_liggghts(const Scene& scene, const std::string& dir, const
     }
 
     // The deck.
-    const std::int64_t snap = scene.snapshot_every_s > 0.0 ? std::max<std::int64_t>(1, std::llround(scene.snapshot_every_s / dt)) : 0;
+    const std::int64_t snap =
+        scene.snapshot_every_s > 0.0 ? std::max<std::int64_t>(1, std::llround(scene.snapshot_every_s / dt)) : 0;
     x.snapshot_every_steps = snap;
     std::ostringstream d;
     d << "# LIGGGHTS 3.8 deck written by TomoDEM " << version() << " (export-liggghts).\n"
@@ -416,8 +435,9 @@ LiggghtsExport export_liggghts(const Scene& scene, const std::string& dir, const
     d << type_pair_property("kt", "kt", bin.n_types, bin.k_t);
     d << type_pair_property("gn", "gamman", bin.n_types, bin.gamma_n);
     d << type_pair_property("gt", "gammat", bin.n_types, bin.gamma_t);
-    d << type_pair_property("mu", "coefficientFriction", bin.n_types,
-                            std::vector<double>(static_cast<std::size_t>(bin.n_types) * bin.n_types, scene.material.friction));
+    d << type_pair_property(
+        "mu", "coefficientFriction", bin.n_types,
+        std::vector<double>(static_cast<std::size_t>(bin.n_types) * bin.n_types, scene.material.friction));
     d << "\npair_style gran " << wall_model() << " tangential_damping on\npair_coeff * *\n\n";
     d << "timestep " << g17(dt) << "\n";
     const double gmag = norm(scene.gravity_m_s2);
@@ -435,7 +455,8 @@ LiggghtsExport export_liggghts(const Scene& scene, const std::string& dir, const
     // LIGGGHTS 3.8 allows one mesh wall fix: while the hole is closed it holds
     // the shutter too; opening replaces it by one without (the tangential
     // history of bead-wall contacts restarts then, docs/liggghts.md).
-    const std::string open_walls = has_hole ? "mesh n_meshes 3 meshes cylinder bottom tube" : "mesh n_meshes 2 meshes cylinder bottom";
+    const std::string open_walls =
+        has_hole ? "mesh n_meshes 3 meshes cylinder bottom tube" : "mesh n_meshes 2 meshes cylinder bottom";
     const std::string closed_walls = "mesh n_meshes 4 meshes cylinder bottom tube shutter_mesh";
     const bool first_closed = scene.phases.front().hole == HoleState::Closed;
     bool shutter_on = has_hole && first_closed;
@@ -487,14 +508,14 @@ LiggghtsExport export_liggghts(const Scene& scene, const std::string& dir, const
             // (CONTRACT.md): a mesh at that level counts and deletes them.
             const Vec3 nn = g.normal;
             d << "fix drain_mesh all mesh/surface file meshes/shutter.stl type " << bin.wall_type << "\n";
-            d << "fix drain all massflow/mesh mesh drain_mesh count once vec_side " << g17(-nn[0]) << ' '
-              << g17(-nn[1]) << ' ' << g17(-nn[2]) << " delete_atoms yes\n";
+            d << "fix drain all massflow/mesh mesh drain_mesh count once vec_side " << g17(-nn[0]) << ' ' << g17(-nn[1])
+              << ' ' << g17(-nn[2]) << " delete_atoms yes\n";
             drain_on = true;
         }
         d << "run " << n << "\n";
         steps += n;
-        d << "write_dump all custom post/" << phase_file(p.name) << ".dump " << kDumpColumns << " modify sort id format "
-          << kDumpFormat << "\n";
+        d << "write_dump all custom post/" << phase_file(p.name) << ".dump " << kDumpColumns
+          << " modify sort id format " << kDumpFormat << "\n";
     }
     d << "write_dump all custom post/final.dump " << kDumpColumns << " modify sort id format " << kDumpFormat << "\n";
     x.total_steps = steps;
@@ -528,8 +549,12 @@ LiggghtsExport export_liggghts(const Scene& scene, const std::string& dir, const
                      {"tangential_contact_time_s", liggghts_tangential_contact_time_s(scene.material)}};
     auto bins = nlohmann::ordered_json::array();
     for (const auto& b : bin.bins) {
-        bins.push_back({{"type", b.type}, {"frozen_type", b.frozen_type}, {"r_min_um", b.r_min_um},
-                        {"r_max_um", b.r_max_um}, {"n_beads", b.n_beads}, {"n_frozen", b.n_frozen}});
+        bins.push_back({{"type", b.type},
+                        {"frozen_type", b.frozen_type},
+                        {"r_min_um", b.r_min_um},
+                        {"r_max_um", b.r_max_um},
+                        {"n_beads", b.n_beads},
+                        {"n_frozen", b.n_frozen}});
     }
     j["bins"] = bins;
     x.files.push_back("export.json");
@@ -550,8 +575,8 @@ LiggghtsExport export_liggghts(const Scene& scene, const std::string& dir, const
       << "- `in.liggghts`: the input deck (units si: m, s, kg; the tomograph's frame).\n"
       << "- `beads.data`: " << scene.beads.size() << " beads (id, type, diameter, density, x y z; velocities).\n"
       << "- `meshes/`: the container as STL (m): cylinder, bottom plate"
-      << (has_hole ? " with the hole, hole tube, shutter (its own wall fix, removed when the hole opens)" : "")
-      << "; " << x.circle_segments << " segments per circle, facet sag " << x.facet_sag_um << " um.\n"
+      << (has_hole ? " with the hole, hole tube, shutter (its own wall fix, removed when the hole opens)" : "") << "; "
+      << x.circle_segments << " segments per circle, facet sag " << x.facet_sag_um << " um.\n"
       << "- `post/`: dumps written by the run: `snapshots.dump` every " << snap << " steps"
       << " (" << scene.snapshot_every_s << " s), `<phase>.dump` at the end of each phase, `final.dump`.\n"
       << "- `export.json`: the radius bins, atom types and contact-law errors.\n\n"
@@ -567,14 +592,14 @@ LiggghtsExport export_liggghts(const Scene& scene, const std::string& dir, const
          "`fix drain` (massflow/mesh); the discharged count is the initial number of atoms minus the\n"
          "atoms in `final.dump`.\n\n"
       << "## Contact law\n\n"
-      << "TomoDEM gives every pair exactly e_n = " << scene.material.restitution << " and t_n = "
-      << scene.material.contact_time_s << " s (k = m_eff (pi^2 + ln^2 e)/t^2,\n"
+      << "TomoDEM gives every pair exactly e_n = " << scene.material.restitution
+      << " and t_n = " << scene.material.contact_time_s << " s (k = m_eff (pi^2 + ln^2 e)/t^2,\n"
       << "gamma = -2 m_eff ln(e)/t). LIGGGHTS sets k per pair of atom types, so the radii are binned into "
       << bin.bins.size() << " types\n(+" << (bin.n_types - 1 - static_cast<int>(bin.bins.size()))
       << " frozen variants, type " << bin.wall_type << " for the walls). Worst pair error: e_n "
       << bin.max_error_e_n * 100 << " %, t_n " << bin.max_error_t_n * 100 << " %, e_t " << bin.max_error_e_t * 100
-      << " %, t_t " << bin.max_error_t_t * 100 << " %\n(tolerance " << bin.tolerance_rel * 100 << " %: "
-      << (bin.within_tolerance ? "met" : "NOT met; raise --max-bins, see docs/liggghts.md") << ").\n\n"
+      << " %, t_t " << bin.max_error_t_t * 100 << " %\n(tolerance " << bin.tolerance_rel * 100
+      << " %: " << (bin.within_tolerance ? "met" : "NOT met; raise --max-bins, see docs/liggghts.md") << ").\n\n"
       << "LIGGGHTS integrates the dashpot with velocity Verlet: at steps above ~t_n/100 it dissipates\n"
          "more than the requested e_n (see docs/liggghts.md); export with --time-step-s 1e-6 to compare.\n";
     write_file_atomic((fs::path(dir) / "README.md").string(), r.str());

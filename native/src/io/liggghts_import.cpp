@@ -44,7 +44,8 @@ struct Reader {
     std::string at() const { return name + " line " + std::to_string(line_no); }
     [[noreturn]] void fail(const std::string& what) const { throw InvalidInput(at() + ": " + what); }
     void expect_more(const std::string& what) {
-        if (!next()) throw InvalidInput(name + ": ends after line " + std::to_string(line_no) + " while reading " + what);
+        if (!next())
+            throw InvalidInput(name + ": ends after line " + std::to_string(line_no) + " while reading " + what);
     }
     long long integer(const std::string& text, const std::string& what) const {
         long long v = 0;
@@ -77,7 +78,8 @@ LiggghtsDumpFrame parse_liggghts_dump(std::istream& in, const std::string& name,
 
     while (r.next()) {
         if (r.line.find_first_not_of(" \t") == std::string::npos) continue;
-        if (r.line.rfind("ITEM: TIMESTEP", 0) != 0) r.fail("expected 'ITEM: TIMESTEP', found '" + r.line.substr(0, 40) + "'");
+        if (r.line.rfind("ITEM: TIMESTEP", 0) != 0)
+            r.fail("expected 'ITEM: TIMESTEP', found '" + r.line.substr(0, 40) + "'");
         r.expect_more("the timestep");
         const auto ts_words = words(r.line);
         if (ts_words.size() != 1) r.fail("expected one timestep number");
@@ -121,7 +123,8 @@ LiggghtsDumpFrame parse_liggghts_dump(std::istream& in, const std::string& name,
         if (keep) beads.reserve(static_cast<std::size_t>(n));
         std::set<std::int64_t> ids;
         for (long long a = 0; a < n; ++a) {
-            r.expect_more("atom " + std::to_string(a + 1) + " of " + std::to_string(n) + " of timestep " + std::to_string(ts));
+            r.expect_more("atom " + std::to_string(a + 1) + " of " + std::to_string(n) + " of timestep " +
+                          std::to_string(ts));
             if (!keep) continue;
             const auto w = words(r.line);
             if (w.size() != cols.size()) {
@@ -156,13 +159,15 @@ LiggghtsDumpFrame parse_liggghts_dump(std::istream& in, const std::string& name,
         std::string list;
         for (std::size_t i = 0; i < seen.size() && i < 20; ++i) list += (i ? ", " : "") + std::to_string(seen[i]);
         if (seen.size() > 20) list += ", ... " + std::to_string(seen.back());
-        throw InvalidInput(name + ": no frame at timestep " + std::to_string(*timestep) + " (timesteps present: " + list + ")");
+        throw InvalidInput(name + ": no frame at timestep " + std::to_string(*timestep) +
+                           " (timesteps present: " + list + ")");
     }
     best.frames_in_file = frames;
     return best;
 }
 
-LiggghtsDumpFrame read_liggghts_dump(const std::string& path, std::optional<std::int64_t> timestep, double length_unit_m) {
+LiggghtsDumpFrame read_liggghts_dump(const std::string& path, std::optional<std::int64_t> timestep,
+                                     double length_unit_m) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw IoError("cannot read " + path);
     return parse_liggghts_dump(in, path, timestep, length_unit_m);

@@ -16,6 +16,7 @@
 #include "tomodem/error.hpp"
 #include "tomodem/io.hpp"
 #include "tomodem/phantom.hpp"
+#include "tomodem/resources.hpp"
 #include "tomodem/version.hpp"
 
 namespace tomodem {
@@ -328,6 +329,17 @@ void write_phantom(const PhantomSpec& spec, const std::string& dir, bool after_o
     BeadList after;
     if (after_opening) {
         after = settle_after_opening(scene, spec.dem_preset, spec.seed, progress.sub(pack_end, 0.55, "opening"));
+    }
+    {
+        // Refuse a stack the disk cannot hold before writing any of it.
+        const std::uint64_t bytes = checked_product({scene.dims.nx, scene.dims.ny, scene.dims.nz}, "phantom: stack size") *
+                                    (after_opening ? 2 : 1);
+        const auto space = std::filesystem::space(d, ec);
+        if (!ec && bytes > space.available) {
+            throw ResourceLimit("phantom: the " + std::to_string(scene.dims.nx) + " x " + std::to_string(scene.dims.ny) + " x " +
+                                std::to_string(scene.dims.nz) + " stack needs " + format_bytes(bytes) + ", " +
+                                format_bytes(space.available) + " free in " + dir + "; use a larger --voxel-um");
+        }
     }
     const double render_start = after_opening ? 0.55 : pack_end;
     const double render_end = after_opening ? 0.78 : 1.0;

@@ -11,6 +11,7 @@
 
 #include "tomodem/distance.hpp"
 #include "tomodem/segment.hpp"
+#include "tomodem/resources.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -193,8 +194,13 @@ SegmentResult segment_file(const std::string& path, const SegmentOptions& opt, c
         throw InvalidInput(path + ": the TIFF has no voxel size calibration; give it with --voxel-um S (or SX,SY,SZ)");
     }
     const Spacing sp = src.spacing;
-    src.detection_volume = [reader, sp, &progress](int K) {
+    src.detection_volume = [reader, sp, &progress, path](int K) {
         const Dims d = reader->info().dims;
+        // Detection holds the gray copy, the binary image, the distance map and
+        // the labels of the detection grid: about 13 bytes a voxel.
+        const std::uint64_t voxels = checked_product({(d.nx + K - 1) / K, (d.ny + K - 1) / K, (d.nz + K - 1) / K}, "segment: " + path);
+        check_memory(voxels * 13, "segment: detection at 1/" + std::to_string(K) + " scale of " + path,
+                     "--downsample " + std::to_string(2 * K) + " needs an eighth of it");
         if (K == 1) {
             Volume<float> v = reader->read_slab<float>(0, d.nz);
             v.set_spacing(sp);

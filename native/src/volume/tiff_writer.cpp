@@ -95,7 +95,7 @@ TiffStackWriter::TiffStackWriter(const std::string& path, Dims dims, VoxelType t
     : impl_(std::make_unique<Impl>()) {
     Impl& m = *impl_;
     m.path = path;
-    m.partial = path + ".partial";
+    m.partial = path + ".partial." + std::to_string(::getpid());  // two writers never share it
     m.dims = dims;
     m.type = type;
     if (dims.nx == 0 || dims.ny == 0 || dims.nz == 0) {

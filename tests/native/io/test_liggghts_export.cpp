@@ -52,7 +52,9 @@ Scene hourglass_scene(int n, double r_mean, double r_sd, std::uint32_t seed) {
     return s;
 }
 
-double mass_of(double r_um, double rho) { return rho * 4.0 / 3.0 * kPi * std::pow(r_um * 1e-6, 3); }
+double mass_of(double r_um, double rho) {
+    return rho * 4.0 / 3.0 * kPi * std::pow(r_um * 1e-6, 3);
+}
 
 // e and t of the exact oscillator with LIGGGHTS' coefficients for this pair.
 std::pair<double, double> pair_law(double k, double gamma_rel, double m_eff) {
@@ -239,7 +241,8 @@ TEST(LiggghtsExport, DeckHasThePhasesFreezeShutterAndDumpsInOrder) {
     };
     EXPECT_LT(pos("units si"), pos("read_data beads.data"));
     EXPECT_LT(pos("pair_style gran model hooke/stiffness tangential history tangential_damping on"), pos("run 7000"));
-    pos("fix walls all wall/gran model hooke/stiffness tangential history mesh n_meshes 4 meshes cylinder bottom tube shutter_mesh");
+    pos("fix walls all wall/gran model hooke/stiffness tangential history mesh n_meshes 4 meshes cylinder bottom tube "
+        "shutter_mesh");
     pos("fix freeze frozen freeze");
     pos("fix integrate mobile nve/sphere");
     pos("dump snapshots all custom 1000 post/snapshots.dump id type radius x y z vx vy vz");

@@ -100,7 +100,8 @@ TEST(LiggghtsImport, MalformedDumpsNameTheLine) {
     EXPECT_NE(message_of(t).find("line 9: dump has no column 'radius' or 'diameter'"), std::string::npos);
 
     t = "ITEM: TIMESTEP\nabc\n";
-    EXPECT_NE(message_of(t).find("d.dump line 2: timestep 'abc' is not an integer"), std::string::npos) << message_of(t);
+    EXPECT_NE(message_of(t).find("d.dump line 2: timestep 'abc' is not an integer"), std::string::npos)
+        << message_of(t);
 
     EXPECT_NE(message_of("hello\n").find("d.dump line 1: expected 'ITEM: TIMESTEP'"), std::string::npos);
     EXPECT_NE(message_of("").find("no dump frame"), std::string::npos);

@@ -48,7 +48,7 @@ public final class NativeSplitter implements BeadSplitter {
     /** The native argument list for one split. */
     public static ArgList args(String beads, long id, int k, String tomogram, String voxelUm, String outCsv) {
         return ArgList.of(COMMAND).input("beads", beads).integer("--id", id, 1).integer("--k", k, 2)
-                .input("--image", tomogram).voxelIfSet("--voxel-um", voxelUm).out(outCsv);
+                .inputIfSet("--image", tomogram).voxelIfSet("--voxel-um", voxelUm).out(outCsv);
     }
 
     @Override

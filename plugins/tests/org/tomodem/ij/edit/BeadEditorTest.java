@@ -362,6 +362,16 @@ class BeadEditorTest {
         assertFalse(ed.redo(), "a new edit clears the redo stack");
     }
 
+    @Test
+    void theNativeSplitCallNamesTheBeadTheCountAndTheTomograph() throws IOException {
+        Path tomogram = Files.write(dir.resolve("scan.tif"), new byte[] {1});
+        List<String> w = NativeSplitter.args(csv.toString(), 812, 3, tomogram.toString(), "4", dir.resolve("parts.csv").toString())
+                .words();
+        assertEquals(Arrays.asList(csv.toString(), "--id", "812", "--k", "3", "--image", tomogram.toString(), "--voxel-um",
+                "4", "--out", dir.resolve("parts.csv").toString()), w);
+        assertEquals("no tomograph is given (image=...)", new NativeSplitter("", "", null).unavailableReason());
+    }
+
     private static List<Long> ids(BeadEditor ed) {
         List<Long> out = new ArrayList<>();
         for (Bead b : ed.beads()) out.add(b.id);

@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Detection end to end: `tomodem segment` on the small and medium phantoms at
+# several --downsample factors, scored against truth.csv with `tomodem compare`
+# (detection rate, false beads, centre and radius errors), side by side with the
+# scikit-image + SciPy peer (bench/peers/skimage_segment.py) on the same files;
+# a PNG plot of time against centre error.
+set -euo pipefail
+source "$ROOT/bench/lib.sh"
+T="$BUILD/bin/tomodem"
+echo "## Detection (\`tomodem segment\` vs scikit-image + SciPy)"
+echo
+load_note
+echo
+# (phantom, voxel um, downsample factors); --quick keeps the cheap half
+if [[ -n "${DET_RUNS:-}" ]]; then runs=("$DET_RUNS"); elif ((QUICK)); then runs=("small 25 2" "medium 27.5 2"); else runs=("small 25 1 2" "medium 27.5 1 2 4"); fi
+rows="$WORK/detection_rows.csv"
+echo "phantom,tool,downsample,wall_s,rss_mb,json,beads_csv" >"$rows"
+for spec in "${runs[@]}"; do
+  read -r ph vox dss <<<"$spec"
+  d=$(phantom_cached "$ph" "$ph")
+  for ds in $dss; do
+    o="$WORK/det_${ph}_ds$ds"
+    measure "$o" "$T" segment "$d/tomogram.tif" --out "$o.csv" --downsample "$ds" --threads 2
+    "$T" compare "$d/truth.csv" "$o.csv" --json "$o.cmp.json" --pairs "$o.pairs.csv" >/dev/null
+    echo "$ph,tomodem,$ds,$(cat "$o.wall"),$(cat "$o.rss"),$o.cmp.json,$o.csv" >>"$rows"
+    p="$WORK/det_${ph}_ds${ds}_skimage"
+    if measure "$p" /usr/bin/python3 "$ROOT/bench/peers/skimage_segment.py" "$d/tomogram.tif" "$p.csv" \
+         --voxel-um "$vox" --bead-radius-um 275 --downsample "$ds" --container "$d/container.json"; then
+      "$T" compare "$d/truth.csv" "$p.csv" --json "$p.cmp.json" --pairs "$p.pairs.csv" >/dev/null
+      echo "$ph,skimage,$ds,$(cat "$p.wall"),$(cat "$p.rss"),$p.cmp.json,$p.csv" >>"$rows"
+    fi
+  done
+done
+/usr/bin/python3 - "$rows" "$WORK" "$ROOT/docs/images/bench_detection.png" <<'PY'
+import csv, json, math, statistics, sys
+rows, work, png = sys.argv[1], sys.argv[2], sys.argv[3]
+out = []
+for r in csv.DictReader(open(rows)):
+    c = json.load(open(r["json"]))
+    truth_n = c["matched"] + c["unmatched_reference"]
+    pairs = list(csv.DictReader(open(r["json"].replace(".cmp.json", ".pairs.csv"))))
+    phantom_dir = f"{work}/phantoms/{r['phantom']}"
+    tr = {p["id"]: float(p["r_um"]) for p in csv.DictReader(open(f"{phantom_dir}/truth.csv"))}
+    ot = {p["id"]: float(p["r_um"]) for p in csv.DictReader(open(r["beads_csv"]))}
+    d = [float(p["displacement_um"]) for p in pairs]
+    dr = [ot[p["id_other"]] - tr[p["id_ref"]] for p in pairs]
+    out.append(dict(r, truth=truth_n, matched=c["matched"], false=c["unmatched_other"],
+                    rate=c["matched"] / truth_n, med=statistics.median(d) if d else math.nan,
+                    rms=math.sqrt(sum(x * x for x in d) / len(d)) if d else math.nan,
+                    rbias=statistics.mean(dr) if dr else math.nan,
+                    rrms=math.sqrt(sum(x * x for x in dr) / len(dr)) if dr else math.nan))
+print("| phantom | tool | downsample | wall (s) | peak RSS (MB) | detected / truth | false beads | median centre err (µm) | RMS centre err (µm) | radius bias (µm) | RMS radius err (µm) | time vs peer |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+wall = {(o["phantom"], o["tool"], o["downsample"]): float(o["wall_s"]) for o in out}
+for o in out:
+    peer = wall.get((o["phantom"], "skimage", o["downsample"]))
+    ratio = f"{float(o['wall_s']) / peer:.2f}" if o["tool"] == "tomodem" and peer else ""
+    print(f"| {o['phantom']} | {o['tool']} | {o['downsample']} | {float(o['wall_s']):.1f} | {o['rss_mb']} | "
+          f"{o['matched']} / {o['truth']} ({100 * o['rate']:.1f} %) | {o['false']} | {o['med']:.2f} | {o['rms']:.2f} | "
+          f"{o['rbias']:+.2f} | {o['rrms']:.2f} | {ratio} |")
+print()
+print("Centre and radius errors are over the matched pairs (`tomodem compare`, optimal assignment with radius "
+      "agreement); a false bead is one in the detected list with no truth partner. `time vs peer` < 1: TomoDEM "
+      "is faster. The peer runs one thread (SciPy/scikit-image), TomoDEM `--threads 2`; single runs (long). The peer is given the true container.json (TomoDEM estimates it from the image).")
+try:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for tool, m in (("tomodem", "o"), ("skimage", "s")):
+        pts = [o for o in out if o["tool"] == tool]
+        ax.scatter([float(o["wall_s"]) for o in pts], [o["rms"] for o in pts], marker=m, label=tool)
+        for o in pts:
+            ax.annotate(f"{o['phantom']} /{o['downsample']}", (float(o["wall_s"]), o["rms"]), fontsize=7)
+    ax.set_xscale("log"); ax.set_yscale("log")
+    ax.set_xlabel("wall time (s)"); ax.set_ylabel("RMS centre error (µm)"); ax.legend()
+    ax.set_title("Detection: time against error")
+    fig.tight_layout(); fig.savefig(png, dpi=100)
+    print(); print("![time against centre error](images/bench_detection.png)")
+except ImportError:
+    print(); print("(matplotlib missing: no plot)")
+PY
