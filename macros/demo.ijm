@@ -1,43 +1,55 @@
-// TomoDEM demo, run headless by `./tomodem demo` (through ./tomodem macro):
-// does what the pipeline can do so far, in ImageJ with the TomoDEM plugins,
-// and writes out/demo/README.txt saying what it did and where each file is.
-// Argument: the output folder. Later issues add their steps below.
-out = getArgument();
-if (out == "") exit("usage: ./tomodem macro macros/demo.ijm OUTDIR");
+// TomoDEM demo, run headless by `./tomodem demo`: the whole pipeline on a
+// generated tomograph, in ImageJ with the TomoDEM plugins, every step a menu
+// command as the macro recorder writes it. Writes OUT/README.txt saying what
+// was done and where each file is.
+// Argument: "OUT ROOT" (the output folder and the TomoDEM checkout).
+args = split(getArgument(), " ");
+if (args.length < 2) exit("usage: ./tomodem macro macros/demo.ijm \"OUTDIR TOMODEM_ROOT\"");
+out = args[0];
+root = args[1];
+File.makeDirectory(File.getParent(out));
 File.makeDirectory(out);
+if (!File.isDirectory(out)) exit("demo.ijm: cannot create " + out);
 setBatchMode(true);
 done = "";
+t0 = getTime();
 
 // 1. The plugins and their native core.
 about = call("org.tomodem.ij.AboutTomoDEM.text");
 File.saveString(about + "\n", out + "/versions.txt");
-done = done + "versions.txt      TomoDEM " + call("org.tomodem.ij.AboutTomoDEM.version")
-     + ", the native libraries it was built with, where the JNI library came from\n";
+done = done + "versions.txt             TomoDEM " + call("org.tomodem.ij.AboutTomoDEM.version") + " and its native libraries\n";
 
-// 2. A tomograph: a synthetic one from the CLI's phantom generator when it is
-//    built (build/bin/tomodem next to build/imagej/plugins).
-cli = File.getParent(File.getParent(getDirectory("plugins"))) + File.separator + "bin" + File.separator + "tomodem";
-tomogram = out + "/phantom/tomogram.tif";
-if (File.exists(cli) && indexOf(exec(cli, "--help"), "phantom") >= 0) {
-    cliOutput = exec(cli, "phantom", "--preset", "small", "--seed", "1", "--out", out + "/phantom");
-    if (!File.exists(tomogram)) exit("tomodem phantom wrote no " + tomogram + ":\n" + cliOutput);
-    done = done + "phantom/          a synthetic tomograph with its ground truth (tomodem phantom)\n";
-}
+// 2. The recorded pipeline (macros/pipeline.ijm): Generate Phantom (with the
+//    packing after the hole was opened) -> Segment Beads -> Fit Container ->
+//    Simulate DEM -> Compare Configurations with the tomograph after opening.
+pipe = out + "/pipeline";
+runMacro(root + "/macros/pipeline.ijm", pipe + " preset=small seed=1 hole=container");
+done = done + "pipeline/                the recorded pipeline (macros/pipeline.ijm); pipeline/pipeline.txt sums it up\n"
+    + "  tomogram.tif, truth.csv   a synthetic tomograph (300 beads, the paper's artifacts) and its ground truth\n"
+    + "  beads.csv, report.json    the beads Segment Beads found, and its report (estimates, timings, memory)\n"
+    + "  container.json           the container fitted to the beads\n"
+    + "  sim/                     the hourglass simulation: final.csv, summary.json, energy.csv, VTK snapshots\n"
+    + "  compare.json             the simulated end state against the tomograph after opening (truth_after.csv)\n";
 
-// 3. Open it as a calibrated stack through the native TIFF reader.
-if (File.exists(tomogram)) {
-    run("Open Tomograph...", "path=[" + tomogram + "] load=auto");
-    getVoxelSize(sx, sy, sz, unit);
-    line = getTitle() + ": " + getWidth() + " x " + getHeight() + " x " + nSlices + ", "
-         + bitDepth() + "-bit, voxel " + sx + " x " + sy + " x " + sz + " " + unit;
-    if (is("Virtual Stack")) line = line + " (virtual stack)";
-    File.saveString(line + "\n", out + "/tomogram_info.txt");
-    done = done + "tomogram_info.txt the tomograph as Open Tomograph sees it: " + line + "\n";
-    close();
-} else {
-    done = done + "(no tomograph yet: the phantom generator is not built)\n";
-}
+// 3. How good the detection is: the found beads against the ground truth.
+run("Compare Configurations", "reference=[" + pipe + "/truth.csv] other=[" + pipe + "/beads.csv] pair=position json=[" + out + "/detection_vs_truth.json] pairs=[" + out + "/detection_pairs.csv]");
+matched = Table.get("matched", 0, "Compare");
+meanDisp = Table.get("mean_displacement_um", 0, "Compare");
+nTruth = 0;
+lines = split(File.openAsString(pipe + "/truth.csv"), "\n");
+nTruth = lines.length - 1;
+done = done + "detection_vs_truth.json  segmentation against the truth: " + matched + " of " + nTruth
+    + " beads matched, mean centre error " + d2s(meanDisp, 2) + " um\n";
 
-File.saveString("TomoDEM demo: what was done, and the files in " + out + "\n\n" + done, out + "/README.txt");
-print("TomoDEM demo wrote " + out + ":");
-print(done);
+// 4. The microstructure of the found packing.
+run("Microstructure", "plots beads=[" + pipe + "/beads.csv] container=[" + pipe + "/container.json] output=[" + out + "/microstructure]");
+phi = Table.get("core_packing_fraction", 0, "Microstructure");
+z = Table.get("core_mean_coordination", 0, "Microstructure");
+done = done + "microstructure/          radius histogram, packing fraction profiles, coordination: packing fraction "
+    + d2s(phi, 3) + ", mean coordination " + d2s(z, 2) + "\n";
+
+summary = File.openAsString(pipe + "/pipeline.txt");
+text = "TomoDEM demo: what was done, and the files in " + out + "\n"
+    + "(" + d2s((getTime() - t0) / 1000, 1) + " s)\n\n" + summary + "\n" + done;
+File.saveString(text, out + "/README.txt");
+print(text);
