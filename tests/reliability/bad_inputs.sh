@@ -140,17 +140,13 @@ row empty "empty bead CSV" 2 "empty.csv" o.json -- "$T" fit-container empty.csv 
 row empty "empty scene JSON" 2 "empty.json" sim -- "$T" simulate empty.json --out sim
 row huge "TIFF header claiming 2e6 x 2e6 pixels" 1 "claims" o.csv -- "$T" segment huge.tif --out o.csv --voxel-um 4
 row huge "ImageJ header claiming 100000 slices of 60000 x 60000" 1 "claims" o.csv -- "$T" segment hugeij.tif --out o.csv --voxel-um 4
-known_bug "segfault reading past the row (beads_csv.cpp:151, duplicate header names)"
-row "wrong type" "bead CSV header with a repeated column" 2 "x_um" o.csv -- "$T" perturb dupheader.csv --type I --eps-um 1 --seed 1 --out o.csv
-known_bug "nlohmann out_of_range escapes as exit 1 without the file name (container_json.cpp)"
+row "wrong type" "bead CSV header with a repeated column" 2 "appears twice in the header" o.csv -- "$T" perturb dupheader.csv --type I --eps-um 1 --seed 1 --out o.csv
 row huge "number 1e400 in container JSON" 2 "overflow_container.json" sc.json -- "$T" scene beads.csv overflow_container.json --preset S4_5 --out sc.json
 # Resource guards (item 5): the step must say what it needs and which option
 # makes it fit before it allocates, not die of std::bad_alloc or the OOM killer.
 # big.tif is a sparse 9 GB stack (3000 x 3000 x 1000); the address space is
 # capped at 3 GB to play a smaller machine.
-known_bug "no memory guard: std::bad_alloc gives 'out of memory' without the size needed"
 row "resources" "9 GB stack, --downsample 1, 3 GB of memory" 1 "needs" o.csv -- prlimit --as=3000000000 -- "$T" segment big.tif --out o.csv --downsample 1
-known_bug "no size guard: phantom writes until the disk (here a 50 MB file limit) is full"
 row "resources" "phantom at 0.2 um voxels (182 MB a slice), 50 MB file limit" 1 "voxel-um" ph_fine -- prlimit --fsize=50000000 -- "$T" phantom --preset tiny --seed 1 --voxel-um 0.2 --out ph_fine
 row "missing" "no such input file" 1 "missing.csv" o.csv -- "$T" perturb missing.csv --type I --eps-um 1 --seed 1 --out o.csv
 

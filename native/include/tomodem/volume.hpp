@@ -147,7 +147,7 @@ template <class T>
 Volume<T> read_tiff_as(const std::string& path, const Progress& progress);
 
 // Writes a calibrated stack slice by slice in ImageJ's own layout, to
-// "<path>.partial" first, renamed to path by finish(). A writer destroyed
+// "<path>.partial.<pid>" first, renamed to path by finish(). A writer destroyed
 // before finish() removes its partial file, so no truncated file is left under
 // the requested name. Stacks over 4 GiB are written in ImageJ's contiguous
 // large-stack layout, which ImageJ 1.53 opens.

@@ -1,6 +1,8 @@
 // The DEM time loop (docs/dem.md): neighbour list with a skin, per-contact
 // impulses computed in parallel into per-contact slots, then gathered per bead
-// in a fixed order, so results do not depend on the thread count.
+// in a fixed order, so results do not depend on the thread count; on one
+// thread the impulses are scattered as computed, in the same order (docs/dem.md,
+// "Performance").
 #include <omp.h>
 
 #include <algorithm>

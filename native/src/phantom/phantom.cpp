@@ -1,3 +1,4 @@
+#include <sys/resource.h>
 // Phantom presets, named parameters, container placement, params.json and the
 // files of `tomodem phantom` (CONTRACT.md). Presets of Table I of Tsukahara et
 // al. (2008) use the paper's container and bead sets at 4 um voxels; the axis
@@ -318,28 +319,44 @@ std::string phantom_params_json(const PhantomSpec& spec, const PhantomScene& sce
     return j.dump(2) + "\n";
 }
 
+namespace {
+// Refuses, before any folder or file is made, a stack that the disk (or the
+// process's file-size limit) cannot hold: writing until the disk is full
+// would leave nothing usable and fill the disk for everyone else.
+void check_phantom_fits(const PhantomScene& scene, const std::string& dir, bool after_opening) {
+    const std::uint64_t slice = checked_product({scene.dims.nx, scene.dims.ny}, "phantom: slice size");
+    const std::uint64_t stack = checked_product({slice, scene.dims.nz}, "phantom: stack size");
+    const std::string size = std::to_string(scene.dims.nx) + " x " + std::to_string(scene.dims.ny) + " x " +
+                             std::to_string(scene.dims.nz);
+    struct rlimit lim {};
+    if (::getrlimit(RLIMIT_FSIZE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY && stack > lim.rlim_cur) {
+        throw ResourceLimit("phantom: the " + size + " stack needs " + format_bytes(stack) + ", above the file size limit of " +
+                            format_bytes(lim.rlim_cur) + "; use a larger --voxel-um");
+    }
+    std::filesystem::path probe = std::filesystem::absolute(dir);
+    while (!probe.empty() && !std::filesystem::exists(probe)) probe = probe.parent_path();
+    std::error_code ec;
+    const auto space = std::filesystem::space(probe, ec);
+    const std::uint64_t total = stack * (after_opening ? 2 : 1);
+    if (!ec && total > space.available) {
+        throw ResourceLimit("phantom: the " + size + " stack needs " + format_bytes(total) + ", " + format_bytes(space.available) +
+                            " free in " + probe.string() + "; use a larger --voxel-um");
+    }
+}
+}  // namespace
+
 void write_phantom(const PhantomSpec& spec, const std::string& dir, bool after_opening, const Progress& progress) {
     validate_phantom_spec(spec);
+    const double pack_end = after_opening ? 0.15 : 0.3;
+    const PhantomScene scene = build_phantom_scene(spec, progress.sub(0.0, pack_end, "pouring"));
+    check_phantom_fits(scene, dir, after_opening);
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
     if (ec) throw IoError(dir + ": cannot create the output folder (" + ec.message() + ")");
     const std::filesystem::path d(dir);
-    const double pack_end = after_opening ? 0.15 : 0.3;
-    const PhantomScene scene = build_phantom_scene(spec, progress.sub(0.0, pack_end, "pouring"));
     BeadList after;
     if (after_opening) {
         after = settle_after_opening(scene, spec.dem_preset, spec.seed, progress.sub(pack_end, 0.55, "opening"));
-    }
-    {
-        // Refuse a stack the disk cannot hold before writing any of it.
-        const std::uint64_t bytes = checked_product({scene.dims.nx, scene.dims.ny, scene.dims.nz}, "phantom: stack size") *
-                                    (after_opening ? 2 : 1);
-        const auto space = std::filesystem::space(d, ec);
-        if (!ec && bytes > space.available) {
-            throw ResourceLimit("phantom: the " + std::to_string(scene.dims.nx) + " x " + std::to_string(scene.dims.ny) + " x " +
-                                std::to_string(scene.dims.nz) + " stack needs " + format_bytes(bytes) + ", " +
-                                format_bytes(space.available) + " free in " + dir + "; use a larger --voxel-um");
-        }
     }
     const double render_start = after_opening ? 0.55 : pack_end;
     const double render_end = after_opening ? 0.78 : 1.0;

@@ -1,3 +1,4 @@
+#include <unistd.h>
 // Round trips through TomoDEM's own TIFF writer and reader, the file layout the
 // writer produces (ImageJ's), slab streaming, folders of slices and raw files.
 #include <gtest/gtest.h>
@@ -10,6 +11,12 @@
 #include "tomodem/volume.hpp"
 #include "volume/tiff_format.hpp"
 #include "volume/volume_test_support.hpp"
+
+namespace {
+// TiffStackWriter's temporary name: "<path>.partial.<pid>", so two writers never share it.
+std::string partial_of(const std::string& path) { return path + ".partial." + std::to_string(::getpid()); }
+}  // namespace
+
 
 namespace tomodem {
 namespace {
@@ -44,7 +51,7 @@ TYPED_TEST(TiffRoundTrip, WritesAndReadsBackVoxelsAndCalibrationExactly) {
     const auto& back = std::get<Volume<TypeParam>>(any);
     EXPECT_EQ(back.spacing(), spacing);
     EXPECT_EQ(test::first_difference(back, v), -1);
-    EXPECT_FALSE(test::fs::exists(path + ".partial"));
+    EXPECT_FALSE(test::fs::exists(partial_of(path)));
 }
 
 TYPED_TEST(TiffRoundTrip, SingleSliceKeepsItsZSpacing) {
@@ -134,10 +141,10 @@ TEST(TiffWriter, DestroyedBeforeFinishLeavesNoFile) {
         TiffStackWriter w(path, v.dims(), VoxelType::U8, v.spacing());
         w.write_slices(v.data(), 2);
         EXPECT_EQ(w.slices_written(), 2u);
-        EXPECT_TRUE(test::fs::exists(path + ".partial"));
+        EXPECT_TRUE(test::fs::exists(partial_of(path)));
         EXPECT_FALSE(test::fs::exists(path));
     }
-    EXPECT_FALSE(test::fs::exists(path + ".partial"));
+    EXPECT_FALSE(test::fs::exists(partial_of(path)));
     EXPECT_FALSE(test::fs::exists(path));
 }
 
@@ -151,7 +158,7 @@ TEST(TiffWriter, FinishWithMissingSlicesThrowsAndLeavesNoFile) {
         EXPECT_THROW(w.finish(), InvalidInput);
     }
     EXPECT_FALSE(test::fs::exists(path));
-    EXPECT_FALSE(test::fs::exists(path + ".partial"));
+    EXPECT_FALSE(test::fs::exists(partial_of(path)));
 }
 
 TEST(TiffWriter, ReplacesAnExistingFileOnlyOnFinish) {
