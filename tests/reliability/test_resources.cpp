@@ -69,6 +69,11 @@ TEST(Resources, CheckMemoryRefusesWithNeedAvailableAndOption) {
 }
 
 TEST(Resources, RlimitAsIsHonoured) {
+#if defined(__SANITIZE_ADDRESS__)
+    // AddressSanitizer maps terabytes of shadow memory, so any RLIMIT_AS
+    // small enough to test makes its own mmap fail: the Release run tests this.
+    GTEST_SKIP() << "RLIMIT_AS cannot be lowered under AddressSanitizer";
+#endif
     // In a child, so the limit does not constrain the rest of the test binary.
     const pid_t pid = ::fork();
     ASSERT_GE(pid, 0);
