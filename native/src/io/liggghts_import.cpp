@@ -120,7 +120,8 @@ LiggghtsDumpFrame parse_liggghts_dump(std::istream& in, const std::string& name,
         seen.push_back(ts);
         const bool keep = !timestep || *timestep == ts;
         BeadList beads;
-        if (keep) beads.reserve(static_cast<std::size_t>(n));
+        // A header may claim any count: reserve no more than the lines that can follow.
+        if (keep) beads.reserve(static_cast<std::size_t>(std::min<long long>(static_cast<long long>(n), 1 << 16)));
         std::set<std::int64_t> ids;
         for (long long a = 0; a < n; ++a) {
             r.expect_more("atom " + std::to_string(a + 1) + " of " + std::to_string(n) + " of timestep " +
