@@ -250,11 +250,11 @@ SensitivityResult run_sensitivity(const Scene& scene, const SensitivityPlan& pla
                 run.type = t, run.eps_um = e, run.replicate = r;
                 all.push_back(run);
             }
-    std::vector<std::size_t> todo;
+    std::vector<std::size_t> pending;
     for (std::size_t i = 0; i < all.size(); ++i) {
         const auto it = done.find(key_of(all[i]));
         if (it != done.end()) all[i] = it->second;
-        else todo.push_back(i);
+        else pending.push_back(i);
     }
 
     // Rewrite what survived of runs.csv (a torn last line is gone), then append.
@@ -300,8 +300,8 @@ SensitivityResult run_sensitivity(const Scene& scene, const SensitivityPlan& pla
             std::size_t job;
             {
                 std::lock_guard<std::mutex> lock(mutex);
-                if (stop || failure || next >= todo.size()) return;
-                job = todo[next++];
+                if (stop || failure || next >= pending.size()) return;
+                job = pending[next++];
             }
             try {
                 SensitivityRun& run = all[job];
@@ -329,7 +329,7 @@ SensitivityResult run_sensitivity(const Scene& scene, const SensitivityPlan& pla
         }
     };
     int workers = options.workers > 0 ? options.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    workers = std::min<int>(workers, std::max<std::size_t>(1, todo.size()));
+    workers = std::min<int>(workers, std::max<std::size_t>(1, pending.size()));
     std::vector<std::thread> pool;
     for (int w = 0; w < workers; ++w) pool.emplace_back(worker);
     // Progress is reported from this thread only; a cancel stops the workers
@@ -337,9 +337,9 @@ SensitivityResult run_sensitivity(const Scene& scene, const SensitivityPlan& pla
     std::exception_ptr cancelled;
     {
         std::unique_lock<std::mutex> lock(mutex);
-        while (finished < todo.size() && !failure && !(stop && cancelled)) {
+        while (finished < pending.size() && !failure && !(stop && cancelled)) {
             wake.wait_for(lock, std::chrono::milliseconds(200));
-            const double f = todo.empty() ? 1.0 : static_cast<double>(finished) / todo.size();
+            const double f = pending.empty() ? 1.0 : static_cast<double>(finished) / pending.size();
             lock.unlock();
             try {
                 progress.report(f);
