@@ -4,11 +4,11 @@ set -euo pipefail
 echo "## Kernels (Google Benchmark, median of 5)"
 echo
 if [[ ! -x "$BUILD/bin/tomodem_bench" ]]; then echo "No kernel benchmarks built."; exit 0; fi
-# the TIFF I/O kernels are reported in their own section (10_volume_io.sh)
-if [[ -z "$("$BUILD/bin/tomodem_bench" --benchmark_list_tests --benchmark_filter=-Tiff 2>/dev/null)" ]]; then
+# the TIFF I/O kernels and the container fit are reported in their own sections (10, 40)
+if [[ -z "$("$BUILD/bin/tomodem_bench" --benchmark_list_tests '--benchmark_filter=-Tiff|FitContainer' 2>/dev/null)" ]]; then
   echo "No kernels beyond the volume I/O ones, which the Volume I/O section reports."; exit 0
 fi
-"$BUILD/bin/tomodem_bench" --benchmark_filter=-Tiff --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
+"$BUILD/bin/tomodem_bench" '--benchmark_filter=-Tiff|FitContainer' --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
   --benchmark_format=json --benchmark_min_time=$( ((QUICK)) && echo 0.05 || echo 0.3 ) >"$WORK/kernels.json"
 /usr/bin/python3 - "$WORK/kernels.json" <<'PY'
 import json, sys

@@ -132,3 +132,16 @@ print()
 print("The exact list's wall beads touch the wall to within the packing's overlap tolerance (a DEM-made packing "
       "presses beads a fraction of a micrometre into the wall), so the fit measures the radius the beads see.")
 PY
+# the fit alone (no process start, no I/O), on the noisy list with false detections
+if [[ -x "$BUILD/bin/tomodem_bench" ]]; then
+  TOMODEM_BENCH_CONTAINER_BEADS="$WORK/fc_lists/false2.csv" "$BUILD/bin/tomodem_bench" --benchmark_filter=FitContainer \
+    --benchmark_repetitions=5 --benchmark_report_aggregates_only=true --benchmark_format=json >"$WORK/fc_kernel.json" 2>/dev/null || true
+  /usr/bin/python3 - "$WORK/fc_kernel.json" <<'PY' || true
+import json, sys
+b = [x for x in json.load(open(sys.argv[1]))["benchmarks"] if x.get("aggregate_name") == "median"][0]
+print()
+print(f"The fit alone (`fit_container`: cylinder, bottom plane, hole; Google Benchmark, median of 5) on the "
+      f"{b['beads']:.0f}-bead list with noise and false detections: {b['real_time']:.1f} ms wall, "
+      f"{b['cpu_time']:.1f} ms CPU (target: under 50 ms for 2000 beads; wall exceeds CPU by the machine's load).")
+PY
+fi
