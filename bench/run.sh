@@ -19,6 +19,8 @@ while (($#)); do
   shift
 done
 export WORK="${TOMODEM_BENCH_WORK:-$(mktemp -d /tmp/tomodem-bench.XXXXXX)}"
+# the ITK peer compiles in minutes: keep it beside the build so runs reuse it
+export ITK_PEER_DIR="${ITK_PEER_DIR:-$BUILD/itk-peer}"
 out="$ROOT/docs/benchmarks.md"
 mode=$( ((QUICK)) && echo "--quick" || echo "full")
 commit=$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)
