@@ -15,3 +15,4 @@ add_test(NAME macro.pipeline COMMAND ${long_env} ${expect} 0 "TomoDEM pipeline w
   ${front} macro ${CMAKE_SOURCE_DIR}/macros/pipeline.ijm "${work}/pipeline hole=container")
 set_tests_properties(macro.suite_commands macro.suite_batch macro.pipeline PROPERTIES
   LABELS macro RESOURCE_LOCK xvfb TIMEOUT 900)
+include(${CMAKE_CURRENT_SOURCE_DIR}/suite_split.cmake)

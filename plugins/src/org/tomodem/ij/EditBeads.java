@@ -20,8 +20,10 @@ import java.util.Map;
 import org.tomodem.core.Bead;
 import org.tomodem.ij.edit.BeadEditor;
 import org.tomodem.ij.edit.BeadOverlay;
+import org.tomodem.ij.edit.BeadRefitter;
 import org.tomodem.ij.edit.BeadSplitter;
 import org.tomodem.ij.edit.EditorView;
+import org.tomodem.ij.edit.NativeRefitter;
 import org.tomodem.ij.edit.NativeSplitter;
 
 /**
@@ -36,7 +38,8 @@ import org.tomodem.ij.edit.NativeSplitter;
  *   run("Edit Beads", "beads=/d/beads.csv action=move id=5 x=1 y=2 z=3");
  *   run("Edit Beads", "beads=/d/beads.csv action=resize id=5 r=260");
  *   run("Edit Beads", "beads=/d/beads.csv action=merge id=3 id2=4");
- *   run("Edit Beads", "beads=/d/beads.csv action=split id=812 k=2");  // needs image= and the native split
+ *   run("Edit Beads", "beads=/d/beads.csv action=split id=812 k=2");  // needs image= (the native split); container= helps
+ *   run("Edit Beads", "beads=/d/beads.csv action=refit id=5");        // needs image= (the native refine)
  *   run("Edit Beads", "beads=/d/beads.csv action=status id=7 status=manual");
  *   run("Edit Beads", "beads=/d/beads.csv action=undo");   // redo, save, restore, discard, close
  * </pre>
@@ -45,7 +48,7 @@ import org.tomodem.ij.edit.NativeSplitter;
  */
 public class EditBeads implements PlugIn {
     public static final String TITLE = "Edit Beads";
-    static final String[] ACTIONS = {"open", "delete", "add", "move", "resize", "merge", "split", "status", "undo",
+    static final String[] ACTIONS = {"open", "delete", "add", "move", "resize", "merge", "split", "refit", "status", "undo",
             "redo", "save", "restore", "discard", "close"};
 
     /** One bead list being edited in this ImageJ, with its view if it has one. */
@@ -53,6 +56,8 @@ public class EditBeads implements PlugIn {
         final BeadEditor editor;
         String image = "";
         String voxelUm = "";
+        /** A container JSON: drawn, and given to split and re-fit to keep the wall out ("" for none). */
+        String container = "";
         EditorView view;
         /** The list file's modification time when this session last read or wrote it. */
         long stamp;
@@ -70,10 +75,21 @@ public class EditBeads implements PlugIn {
         @Override
         public void record(BeadEditor ed, String options) {
             if (options.equals("action=save")) stamp = modified(ed.source());
-            if (Recorder.record) {
-                Recorder.recordString("run(\"" + TITLE + "\", \"beads=[" + ed.source().toAbsolutePath() + "] "
-                        + options + "\");\n");
+            if (Recorder.record) Recorder.recordString(recorded(ed, options));
+        }
+
+        /**
+         * The macro line that repeats an edit. A split or re-fit names the tomograph (and the
+         * voxel size when one was given), so the line replays in a fresh ImageJ, in batch.
+         */
+        String recorded(BeadEditor ed, String options) {
+            String o = options;
+            if ((o.startsWith("action=split ") || o.startsWith("action=refit ")) && !image.isEmpty()) {
+                o += " image=[" + new File(image).getAbsolutePath() + "]";
+                if (!voxelUm.isEmpty()) o += " voxel_size=[" + voxelUm + "]";
+                if (!container.isEmpty()) o += " container=[" + new File(container).getAbsolutePath() + "]";
             }
+            return "run(\"" + TITLE + "\", \"beads=[" + ed.source().toAbsolutePath() + "] " + o + "\");\n";
         }
 
         @Override
@@ -84,7 +100,12 @@ public class EditBeads implements PlugIn {
 
         @Override
         public BeadSplitter splitter() {
-            return new NativeSplitter(image, voxelUm, new ImageJProgress(TITLE + ": split"));
+            return new NativeSplitter(image, voxelUm, container, new ImageJProgress(TITLE + ": split"));
+        }
+
+        @Override
+        public BeadRefitter refitter() {
+            return new NativeRefitter(image, voxelUm, container, new ImageJProgress(TITLE + ": re-fit"));
         }
     }
 
@@ -94,6 +115,12 @@ public class EditBeads implements PlugIn {
     public static String count(String beads) {
         Session s = sessions.get(key(beads));
         return s == null ? "-1" : Integer.toString(s.editor.size());
+    }
+
+    /** What the macro recorder holds now ("" when it is not open), for tests and macros. */
+    public static String recorded() {
+        Recorder r = Recorder.getInstance();
+        return r == null ? "" : r.getText();
     }
 
     /** Flagged beads left in the session of a bead list ("-1" if none is open). */
@@ -125,11 +152,11 @@ public class EditBeads implements PlugIn {
         gd.addFileField("Beads CSV", IJ.isMacro() ? "" : ij.Prefs.get("tomodem.edit_beads.beads", ""), 40);
         gd.addFileField("Image: tomograph (blank = the current image)", "", 40);
         gd.addStringField("Voxel_size (um; blank = the image's)", "", 12);
-        gd.addFileField("Container JSON to draw (optional)", "", 40);
+        gd.addFileField("Container JSON to draw and to keep the wall out of split / re-fit (optional)", "", 40);
         gd.addChoice("Journal: unsaved edits found", new String[] {"restore", "discard"}, "restore");
         gd.addMessage("Mouse: click selects, drag moves, shift-drag resizes; a: add (click centre, drag radius)\n"
-                + "Keys: n/p next/previous flagged, Del delete, m merge two (ctrl-click), s split, f flag,\n"
-                + "arrows , . move, [ ] resize, i ids, z undo, y redo, ctrl-s save");
+                + "Keys: n/p next/previous flagged, Del delete, m merge two (ctrl-click), s split, r re-fit, f flag,\n"
+                + "arrows , . move, [ ] resize, i ids, z undo, y redo, ctrl-s save; Esc cancels a split or re-fit");
         gd.showDialog();
         if (gd.wasCanceled()) return;
         String beads = gd.getNextString().trim();
@@ -143,6 +170,7 @@ public class EditBeads implements PlugIn {
         Session s = session(beads, journal);
         if (!image.isEmpty()) s.image = image;
         s.voxelUm = voxel;
+        s.container = container;
         if (Interpreter.isBatchMode() || GraphicsLess.headless()) return;  // a session without a view replays edits
         ImagePlus imp = image.isEmpty() ? current : Results.openImageOf(image);
         if (imp == null && !image.isEmpty()) imp = Results.openStack(image, new ImageJProgress(TITLE));
@@ -202,6 +230,8 @@ public class EditBeads implements PlugIn {
         if (!image.isEmpty()) s.image = image;
         String voxel = opt(options, "voxel_size", "").trim();
         if (!voxel.isEmpty()) s.voxelUm = voxel;
+        String cont = opt(options, "container", "").trim();
+        if (!cont.isEmpty()) s.container = cont;
         BeadEditor ed = s.editor;
         switch (action) {
             case "open": break;
@@ -211,6 +241,7 @@ public class EditBeads implements PlugIn {
             case "resize": ed.resize(id(options, "id"), num(options, "r")); break;
             case "merge": ed.merge(id(options, "id"), id(options, "id2")); break;
             case "split": ed.split(id(options, "id"), (int) id(options, "k"), s.splitter()); break;
+            case "refit": ed.refit(id(options, "id"), s.refitter()); break;
             case "status": ed.setStatus(id(options, "id"), opt(options, "status", "")); break;
             case "undo": if (!ed.undo()) throw new IllegalStateException(TITLE + ": nothing to undo"); break;
             case "redo": if (!ed.redo()) throw new IllegalStateException(TITLE + ": nothing to redo"); break;

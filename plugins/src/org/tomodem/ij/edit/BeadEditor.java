@@ -21,13 +21,15 @@ import org.tomodem.core.BeadList;
  *
  * <p>Edits (each journalled, each also a macro command, see {@link Edit#macroOptions}):
  * delete, add, move, resize, set status, merge two beads into one of the same total volume
- * placed at their volume-weighted centre, split one bead into k through a {@link BeadSplitter}.
+ * placed at their volume-weighted centre, split one bead into k through a {@link BeadSplitter},
+ * re-fit one bead to the gray tomograph through a {@link BeadRefitter}.
  * A hand edit makes the bead "manual", a merge "merged", a split "split"; a bead that stops
  * being flagged loses its flag_reason. After every edit the journal line is on disk
  * ({@link EditJournal}); {@link #restore} replays the lines after the last save, so a crash
  * loses nothing; {@link #save} writes the CSV atomically.
  *
- * Thread-safe: a split runs off the event thread while the view reads the list.
+ * Thread-safe: a split or re-fit runs off the event thread, outside the lock, while the view
+ * reads the list.
  *
  * <pre>
  *   BeadEditor ed = BeadEditor.open(Paths.get("beads.csv"), true);
@@ -306,31 +308,78 @@ public final class BeadEditor {
     /**
      * Splits bead id into k through the splitter: the first part keeps id, the others take the
      * next free ids; all get status "split". Throws IllegalStateException with the splitter's
-     * reason if it cannot run.
+     * reason if it cannot run. The splitter runs outside the editor's lock, so the view keeps
+     * drawing and reading keys (Esc cancels the native work); an edit of that bead made
+     * meanwhile makes the split fail rather than overwrite it.
      */
-    public synchronized Edit split(long id, int k, BeadSplitter splitter) throws IOException {
-        Bead b = get(id);
-        if (k < 2) throw new IllegalArgumentException("k: " + k + " parts; a split needs at least 2");
-        String why = splitter == null ? "no splitter is set" : splitter.unavailableReason();
-        if (why != null) throw new IllegalStateException("split is unavailable: " + why);
-        List<Bead> parts = splitter.split(list(), b, k);
-        if (parts == null || parts.size() < 2) {
-            throw new IllegalStateException("split of bead " + id + " found " + (parts == null ? 0 : parts.size())
-                    + " parts; the bead is left as it was");
+    public Edit split(long id, int k, BeadSplitter splitter) throws IOException {
+        Bead b;
+        BeadList snapshot;
+        synchronized (this) {
+            b = get(id);
+            if (k < 2) throw new IllegalArgumentException("k: " + k + " parts; a split needs at least 2");
+            String why = splitter == null ? "no splitter is set" : splitter.unavailableReason();
+            if (why != null) throw new IllegalStateException("split is unavailable: " + why);
+            snapshot = list();
         }
-        List<Bead> added = new ArrayList<Bead>();
-        long next = nextId();
-        int i = indexOf(id);
-        int[] at = new int[parts.size()];
-        for (int p = 0; p < parts.size(); p++) {
-            Bead q = parts.get(p);
-            long nid = p == 0 ? id : next++;
-            added.add(new Bead(nid, q.x, q.y, q.z, q.r, Bead.SPLIT, b.extra()).withColumn("flag_reason", ""));
-            at[p] = i + p;
+        List<Bead> parts = splitter.split(snapshot, b, k);
+        synchronized (this) {
+            if (parts == null || parts.size() < 2) {
+                throw new IllegalStateException("split of bead " + id + " found " + (parts == null ? 0 : parts.size())
+                        + " parts; the bead is left as it was");
+            }
+            checkUnchanged(b, "split");
+            List<Bead> added = new ArrayList<Bead>();
+            long next = nextId();
+            int i = indexOf(id);
+            int[] at = new int[parts.size()];
+            for (int p = 0; p < parts.size(); p++) {
+                Bead q = parts.get(p);
+                long nid = p == 0 ? id : next++;
+                Bead nb = new Bead(nid, q.x, q.y, q.z, q.r, Bead.SPLIT, b.extra()).withColumn("flag_reason", "");
+                // A part's quality is its own fit's (none if the splitter gives none), not the whole's.
+                nb = nb.withColumn("quality", q.extra().containsKey("quality") ? q.column("quality") : "");
+                added.add(nb);
+                at[p] = i + p;
+            }
+            selection.clear();
+            selection.add(id);
+            return apply("split", options("id", id, "k", k), new Change(one(b), new int[] {i}, added, at));
         }
-        selection.clear();
-        selection.add(id);
-        return apply("split", options("id", id, "k", k), new Change(one(b), new int[] {i}, added, at));
+    }
+
+    /**
+     * Re-fits bead id to the gray tomograph through the refitter (its centre, radius and
+     * quality; status and other columns kept). Like split, the refitter runs outside the lock.
+     * Throws IllegalStateException with the reason if it cannot run or the fit failed.
+     */
+    public Edit refit(long id, BeadRefitter refitter) throws IOException {
+        Bead b;
+        BeadList snapshot;
+        synchronized (this) {
+            b = get(id);
+            String why = refitter == null ? "no refitter is set" : refitter.unavailableReason();
+            if (why != null) throw new IllegalStateException("re-fit is unavailable: " + why);
+            snapshot = list();
+        }
+        Bead f = refitter.refit(snapshot, b);
+        synchronized (this) {
+            if (f == null) throw new IllegalStateException("the re-fit of bead " + id + " failed; the bead is left as it was");
+            checkUnchanged(b, "re-fit");
+            Bead nb = new Bead(b.id, f.x, f.y, f.z, f.r, b.status, b.extra());
+            if (f.extra().containsKey("quality")) nb = nb.withColumn("quality", f.column("quality"));
+            selection.clear();
+            selection.add(id);
+            return replace("refit", options("id", id), b, nb);
+        }
+    }
+
+    private void checkUnchanged(Bead before, String what) {
+        Bead now = find(before.id);
+        if (now == null || !now.equals(before)) {
+            throw new IllegalStateException("bead " + before.id + " was edited while its " + what
+                    + " ran; the " + what + " is dropped");
+        }
     }
 
     /** Undoes the last edit; false if there is none. */

@@ -37,6 +37,7 @@ import org.tomodem.core.BeadList;
  * the slice plane; shift-drag resizes it; with add mode on (key a), click a centre and drag
  * the radius. Keys: n / p next / previous flagged bead (jumps to its slice and centres it),
  * Delete or Backspace deletes, m merges the two selected, s splits into 2 (shift-s asks k),
+ * r re-fits the selected bead to the gray tomograph (Esc cancels a running split or re-fit),
  * f flags / unflags, arrows move by one voxel in x, y and , . in z, [ ] shrink / grow by half
  * a voxel, i shows ids, z undo, y redo, ctrl-s save, Esc clears the selection. Other keys go
  * to ImageJ (so + and - still zoom, &lt; and &gt; change slices).
@@ -50,6 +51,8 @@ public final class EditorView implements BeadEditor.Listener, KeyListener, Mouse
         void error(Throwable t);
 
         BeadSplitter splitter();
+
+        BeadRefitter refitter();
     }
 
     private final ImagePlus imp;
@@ -227,15 +230,36 @@ public final class EditorView implements BeadEditor.Listener, KeyListener, Mouse
         }
     }
 
-    /** A split re-runs native work: off the event thread, so the window repaints and Esc works. */
-    private void editInBackground(final Action a) {
+    /** The split or re-fit running now, or null. */
+    private volatile Thread background;
+
+    /**
+     * A split or re-fit re-runs native work: off the event thread (and outside the editor's
+     * lock), so the window repaints and Esc reaches its progress listener. One at a time.
+     */
+    private void editInBackground(final String what, final Action a) {
+        if (background != null && background.isAlive()) {
+            IJ.showStatus("Edit Beads: a " + what + " waits for the one running (Esc cancels it)");
+            return;
+        }
         Thread t = new Thread(new Runnable() {
             @Override
             public void run() {
-                edit(a);
+                try {
+                    edit(a);
+                } finally {
+                    background = null;
+                }
             }
-        }, "TomoDEM Edit Beads split");
+        }, "TomoDEM Edit Beads " + what);
+        background = t;
         t.start();
+    }
+
+    /** True while a split or re-fit runs. */
+    public boolean busy() {
+        Thread t = background;
+        return t != null && t.isAlive();
     }
 
     // An error dialog shown from inside a key or mouse handler can miss the keyboard focus
@@ -390,6 +414,13 @@ public final class EditorView implements BeadEditor.Listener, KeyListener, Mouse
             return true;
         }
         if (code == KeyEvent.VK_ESCAPE) {
+            // The editor holds the keys ImageJ would see: pass Esc on to the running native
+            // work's progress listener (ImageJProgress reads IJ.escapePressed()).
+            if (busy()) {
+                IJ.setKeyDown(KeyEvent.VK_ESCAPE);
+                IJ.showStatus("Edit Beads: cancelling");
+                return true;
+            }
             addMode = false;
             editor.select(0);
             return true;
@@ -439,7 +470,12 @@ public final class EditorView implements BeadEditor.Listener, KeyListener, Mouse
                     k = (int) v;
                 }
                 final int parts = k;
-                editInBackground(() -> editor.split(sel.id, parts, host.splitter()));
+                editInBackground("split", () -> editor.split(sel.id, parts, host.splitter()));
+                return true;
+            }
+            case 'r': {
+                if (sel == null) return true;
+                editInBackground("re-fit", () -> editor.refit(sel.id, host.refitter()));
                 return true;
             }
             case 'f': {

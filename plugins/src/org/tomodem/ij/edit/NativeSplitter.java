@@ -15,8 +15,9 @@ import org.tomodem.core.ProgressListener;
 
 /**
  * Splits a bead by re-running the native split on its region of the tomograph only:
- * {@code tomodem split BEADS.csv --id ID --k K --image TOMOGRAM --out PARTS.csv}, PARTS.csv
- * holding the k beads that replace it. Unavailable (with the reason) when the native core has
+ * {@code tomodem split BEADS.csv --id ID --k K --image TOMOGRAM --out PARTS.csv [--container C.json]},
+ * PARTS.csv holding the k beads that replace it. The container, when known, keeps the bright
+ * wall out of the bead's region and of the refinement of its parts. Unavailable (with the reason) when the native core has
  * no split command or no tomograph is known.
  */
 public final class NativeSplitter implements BeadSplitter {
@@ -24,12 +25,19 @@ public final class NativeSplitter implements BeadSplitter {
 
     private final String tomogram;
     private final String voxelUm;
+    private final String container;
     private final ProgressListener progress;
 
     /** @param voxelUm "" for the tomogram's calibration */
     public NativeSplitter(String tomogram, String voxelUm, ProgressListener progress) {
+        this(tomogram, voxelUm, "", progress);
+    }
+
+    /** @param container a container JSON ("" for none) */
+    public NativeSplitter(String tomogram, String voxelUm, String container, ProgressListener progress) {
         this.tomogram = tomogram;
         this.voxelUm = voxelUm == null ? "" : voxelUm;
+        this.container = container == null ? "" : container;
         this.progress = progress;
     }
 
@@ -47,8 +55,15 @@ public final class NativeSplitter implements BeadSplitter {
 
     /** The native argument list for one split. */
     public static ArgList args(String beads, long id, int k, String tomogram, String voxelUm, String outCsv) {
+        return args(beads, id, k, tomogram, voxelUm, "", outCsv);
+    }
+
+    /** The same with a container JSON ("" for none). */
+    public static ArgList args(String beads, long id, int k, String tomogram, String voxelUm, String container,
+            String outCsv) {
         return ArgList.of(COMMAND).input("beads", beads).integer("--id", id, 1).integer("--k", k, 2)
-                .inputIfSet("--image", tomogram).voxelIfSet("--voxel-um", voxelUm).out(outCsv);
+                .inputIfSet("--image", tomogram).voxelIfSet("--voxel-um", voxelUm).inputIfSet("--container", container)
+                .out(outCsv);
     }
 
     @Override
@@ -59,7 +74,7 @@ public final class NativeSplitter implements BeadSplitter {
             Path in = dir.resolve("beads.csv");
             Path out = dir.resolve("parts.csv");
             all.write(in);
-            args(in.toString(), target.id, k, tomogram, voxelUm, out.toString()).run(progress);
+            args(in.toString(), target.id, k, tomogram, voxelUm, container, out.toString()).run(progress);
             return new ArrayList<Bead>(BeadList.read(out).beads());
         } catch (IOException e) {
             throw new UncheckedIOException("split of bead " + target.id + ": " + e.getMessage(), e);

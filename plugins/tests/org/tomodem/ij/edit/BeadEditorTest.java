@@ -372,6 +372,108 @@ class BeadEditorTest {
         assertEquals("no tomograph is given (image=...)", new NativeSplitter("", "", null).unavailableReason());
     }
 
+    /** A refitter that moves a bead by (1, -2, 0.5) um and grows it by 0.25 um, quality 0.97. */
+    static final class Shift implements BeadRefitter {
+        String reason;
+        boolean fail;
+
+        @Override
+        public String unavailableReason() {
+            return reason;
+        }
+
+        @Override
+        public Bead refit(BeadList all, Bead t) {
+            if (fail) return null;
+            return new Bead(t.id, t.x + 1, t.y - 2, t.z + 0.5, t.r + 0.25, Bead.AUTO).withColumn("quality", "0.97");
+        }
+    }
+
+    @Test
+    void refitMovesTheBeadKeepsItsStatusAndUndoBringsItBack() throws IOException {
+        BeadEditor ed = open();
+        BeadEditor.Edit e = ed.refit(2, new Shift());
+        assertEquals("action=refit id=2", e.macroOptions());
+        Bead b = ed.get(2);
+        assertEquals(131, b.x, 0);
+        assertEquals(98, b.y, 0);
+        assertEquals(100.5, b.z, 0);
+        assertEquals(10.25, b.r, 0);
+        assertEquals(Bead.FLAGGED, b.status, "a re-fit is not a hand edit: the status stays");
+        assertEquals("under_segmented", b.flagReason());
+        assertEquals("0.97", b.column("quality"));
+        assertEquals(Arrays.asList(1L, 2L, 3L, 7L, 9L), ids(ed));
+        ed.undo();
+        assertEquals(130, ed.get(2).x, 0);
+        assertEquals("0.4", ed.get(2).column("quality"));
+        ed.redo();
+        assertEquals(98, ed.get(2).y, 0);
+    }
+
+    @Test
+    void refitSaysWhyWhenUnavailableOrFailedAndChangesNothing() throws IOException {
+        BeadEditor ed = open();
+        Shift s = new Shift();
+        s.reason = "no tomograph is given (image=...)";
+        IllegalStateException e = assertThrows(IllegalStateException.class, () -> ed.refit(2, s));
+        assertTrue(e.getMessage().contains("no tomograph"), e.getMessage());
+        s.reason = null;
+        s.fail = true;
+        e = assertThrows(IllegalStateException.class, () -> ed.refit(2, s));
+        assertTrue(e.getMessage().contains("failed"), e.getMessage());
+        assertThrows(IllegalArgumentException.class, () -> ed.refit(812, new Shift()));
+        assertThrows(IllegalStateException.class, () -> ed.refit(2, null));
+        assertFalse(ed.canUndo());
+        assertEquals(130, ed.get(2).x, 0);
+    }
+
+    @Test
+    void anEditOfTheBeadWhileItsSplitRunsDropsTheSplit() throws IOException {
+        final BeadEditor ed = open();
+        BeadSplitter meanwhile = new BeadSplitter() {
+            @Override
+            public String unavailableReason() {
+                return null;
+            }
+
+            @Override
+            public List<Bead> split(BeadList all, Bead t, int k) {
+                try {
+                    ed.resize(t.id, 11);  // the person resized it while the native split ran
+                } catch (IOException x) {
+                    throw new AssertionError(x);
+                }
+                return new AlongX().split(all, t, k);
+            }
+        };
+        IllegalStateException e = assertThrows(IllegalStateException.class, () -> ed.split(2, 2, meanwhile));
+        assertTrue(e.getMessage().contains("edited while its split ran"), e.getMessage());
+        assertEquals(11, ed.get(2).r, 0);
+        assertEquals(5, ed.size());
+    }
+
+    @Test
+    void splitPartsCarryTheirOwnQualityNotTheWholeBeads() throws IOException {
+        BeadEditor ed = open();
+        ed.split(2, 2, new AlongX());
+        assertEquals("", ed.get(2).column("quality"), "the flagged bead's 0.4 is not its parts'");
+    }
+
+    @Test
+    void theNativeRefitCallNamesTheBeadAndTheTomograph() throws IOException {
+        Path tomogram = Files.write(dir.resolve("scan.tif"), new byte[] {1});
+        Path container = Files.write(dir.resolve("container.json"), new byte[] {'{', '}'});
+        List<String> w = NativeRefitter.args(csv.toString(), 7, tomogram.toString(), "", container.toString(),
+                dir.resolve("refit.csv").toString()).words();
+        assertEquals(Arrays.asList(csv.toString(), "--gray", tomogram.toString(), "--id", "7", "--container",
+                container.toString(), "--out", dir.resolve("refit.csv").toString()), w);
+        assertEquals(Arrays.asList(csv.toString(), "--id", "5", "--k", "2", "--image", tomogram.toString(), "--container",
+                container.toString(), "--out", "p.csv"),
+                NativeSplitter.args(csv.toString(), 5, 2, tomogram.toString(), "", container.toString(), "p.csv").words());
+        assertEquals("no tomograph is given (image=...)", new NativeRefitter("", "", null).unavailableReason());
+        assertTrue(new NativeRefitter(dir.resolve("none.tif").toString(), "", null).unavailableReason().contains("does not exist"));
+    }
+
     private static List<Long> ids(BeadEditor ed) {
         List<Long> out = new ArrayList<>();
         for (Bead b : ed.beads()) out.add(b.id);
