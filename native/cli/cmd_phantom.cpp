@@ -9,6 +9,7 @@
 #include "command.hpp"
 #include "progress_bar.hpp"
 #include "tomodem/error.hpp"
+#include "tomodem/output_lock.hpp"
 #include "tomodem/phantom.hpp"
 
 namespace tomodem::cli {
@@ -48,6 +49,7 @@ int run_phantom(Args& a) {
         omp_set_num_threads(static_cast<int>(*threads));
     }
     validate_phantom_spec(spec);
+    const OutputFolderLock lock(out, "phantom");  // one run per --out folder (docs/reliability.md)
     write_phantom(spec, out, after, Progress(terminal_progress(), "phantom"));
     std::cout << "phantom " << preset << " (seed " << *seed << ") written to " << out << "\n";
     return 0;

@@ -5,6 +5,7 @@
 #include "command.hpp"
 #include "progress_bar.hpp"
 #include "tomodem/error.hpp"
+#include "tomodem/output_lock.hpp"
 #include "tomodem/sensitivity.hpp"
 
 namespace tomodem::cli {
@@ -24,6 +25,7 @@ int run(Args& a) {
     o.restart = a.flag("restart");
     a.finish(1);
     const Scene scene = read_scene_json(scene_path);
+    const OutputFolderLock lock(out, "sensitivity");  // one sweep per --out folder, also when resuming
     const std::size_t total = plan.types.size() * plan.eps_um.size() * plan.replicates;
     std::cerr << "sensitivity: " << total << " runs (" << plan.types.size() << " types x " << plan.eps_um.size()
               << " intensities x " << plan.replicates << " replicates) into " << out << "/\n";

@@ -6,6 +6,7 @@
 #include "progress_bar.hpp"
 #include "tomodem/dem_output.hpp"
 #include "tomodem/error.hpp"
+#include "tomodem/output_lock.hpp"
 #include "tomodem/scene.hpp"
 
 namespace tomodem::cli {
@@ -23,6 +24,7 @@ int run_simulate(Args& args) {
     args.finish(1);
     Scene scene = read_scene_json(scene_path);
     if (dt) scene.time_step_s = *dt;
+    const OutputFolderLock lock(out, "simulate");  // one run per --out folder (docs/reliability.md)
     const SimulationResult r = simulate_to_directory(scene, out, opt, Progress(terminal_progress(), "simulate"));
     std::printf("%s: %zu beads, %lld steps, %.4g s simulated in %.3g s (%.3g million particle-steps/s); "
                 "discharged %zu, %s; initial max overlap %.3g r\n",

@@ -1,6 +1,9 @@
 // tomodem: the command line of the TomoDEM core. Subcommands live in
 // cmd_<name>.cpp; this file dispatches and turns every error into one line on
 // stderr and a non-zero exit (2 for bad input, 1 for everything else).
+// SIGTERM, SIGINT (Ctrl-C) and SIGHUP remove the temporary files of the outputs
+// being written before the process dies of the signal (exit 128 + signal); only
+// here, not in the JNI library, where the JVM owns the signals.
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -8,6 +11,7 @@
 
 #include "command.hpp"
 #include "tomodem/error.hpp"
+#include "tomodem/signal_cleanup.hpp"
 #include "tomodem/version.hpp"
 
 namespace tomodem::cli {
@@ -31,6 +35,7 @@ int main(int argc, char** argv) {
     using namespace tomodem;
     using namespace tomodem::cli;
     install_error_handlers();
+    install_partial_file_cleanup();
     std::ios::sync_with_stdio(true);
     if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
         std::string(argv[1]) == "help") {

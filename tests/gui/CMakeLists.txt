@@ -13,3 +13,4 @@ add_test(NAME gui.smoke
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/smoke.sh ${TOMODEM_TEST_IMAGEJ_DIR} ${CMAKE_CURRENT_BINARY_DIR}/smoke)
 set_tests_properties(gui.smoke PROPERTIES LABELS gui RESOURCE_LOCK xvfb TIMEOUT 180)
 include(${CMAKE_CURRENT_SOURCE_DIR}/suite.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/editor_crash.cmake)

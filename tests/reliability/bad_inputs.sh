@@ -209,6 +209,104 @@ kill_row() {  # kill_row CASE OUTDIR FILE -- CMD...: kills CMD once a partial of
 kill_row "phantom killed mid-write" med tomogram.tif -- "$T" phantom --preset medium --seed 1 --out med
 sha256sum --quiet -c "$tmp/inputs.sha256" >/dev/null 2>&1 || bad "kill: an input was modified"
 
+# ---- a sensitivity sweep killed with kill -9 resumes -------------------------
+# Killed once three runs are in runs.csv, run again: the finished runs are not
+# simulated again ("N resumed" with N at least the rows written before the kill),
+# every run appears once, and runs.csv has the bytes of an uninterrupted sweep.
+"$T" scene beads.csv container.json --preset S4_5 --out sweep_scene.json >/dev/null 2>&1 || bad "scene for the sweep row"
+sweep=(sensitivity sweep_scene.json --type III --eps-um 5:100:5 --replicates 1 --workers 1)
+"$T" "${sweep[@]}" --out sweep_ref >/dev/null 2>&1 || bad "uninterrupted sweep failed"
+rm -rf sweep
+"$T" "${sweep[@]}" --out sweep >/dev/null 2>&1 &
+sp=$!
+for _ in $(seq 600); do [[ -f sweep/runs.csv ]] && (($(grep -c '' sweep/runs.csv) >= 4)) && break; kill -0 $sp 2>/dev/null || break; sleep 0.05; done
+kill -9 $sp 2>/dev/null; wait $sp 2>/dev/null
+sweep_problems=()
+done_before=$(( $(grep -c '' sweep/runs.csv 2>/dev/null || echo 1) - 1 ))
+((done_before >= 1 && done_before < 20)) || sweep_problems+=("the kill came at $done_before of 20 runs: nothing to resume")
+resumed=$("$T" "${sweep[@]}" --out sweep 2>/dev/null | grep -Eo '[0-9]+ resumed' | grep -Eo '^[0-9]+')
+((${resumed:-0} >= done_before)) || sweep_problems+=("only ${resumed:-0} runs resumed, $done_before were finished before the kill")
+cmp -s sweep/runs.csv sweep_ref/runs.csv || sweep_problems+=("runs.csv differs from the uninterrupted sweep's")
+(($(cut -d, -f1-3 sweep/runs.csv | sort | uniq -d | grep -c '') == 0)) || sweep_problems+=("duplicate rows in runs.csv")
+find sweep -name '*.partial*' -o -name '.tomodem.lock' | grep -q . && sweep_problems+=("partial files left")
+for p in "${sweep_problems[@]}"; do bad "sweep resume: $p"; done
+((${#sweep_problems[@]})) || echo "ok   kill -9 sensitivity sweep ($done_before of 20 runs done before the kill, $resumed resumed)"
+printf '| kill -9 | sensitivity sweep killed once 3 of 20 runs are in runs.csv, run again | `tomodem sensitivity sweep_scene.json --type III --eps-um 5:100:5 --replicates 1 --workers 1 --out sweep` twice | 137, then 0 | `sensitivity: N runs simulated, M resumed` | the finished runs are not simulated again; runs.csv has each run once, the bytes of an uninterrupted sweep |\n' >>"$table"
+rm -rf sweep sweep_ref
+
+# ---- SIGTERM / SIGINT (Ctrl-C) mid-write: no partial file, exit 128 + signal ------
+# signal_row CASE SIG DIR WAIT FILE -- CMD...: sends SIG (TERM or INT) once DIR/WAIT
+# exists (a glob: the partial of an output, the folder lock), 0.3 s later. The
+# CLI's handler must remove every temporary file and the folder lock, leave no
+# DIR/FILE unless complete, and die of the signal. The command runs with default
+# signal actions: a script's background job would otherwise ignore SIGINT.
+signal_row() {
+  local case="$1" sig="$2" dir="$3" wait_for="$4" file="$5"
+  shift 6
+  local want_rc=$((128 + $(kill -l "$sig")))
+  rm -rf "$dir"
+  env --default-signal=INT,TERM "$@" >/dev/null 2>"$tmp/sig.err" &
+  local pid=$! waited=0
+  while ((waited < ${KILL_WAIT_S:-90} * 10)) && kill -0 "$pid" 2>/dev/null; do
+    compgen -G "$dir/$wait_for" >/dev/null && break
+    sleep 0.1; waited=$((waited + 1))
+  done
+  local state="before its output" problems=()
+  compgen -G "$dir/$wait_for" >/dev/null && { state="while writing $wait_for"; sleep 0.3; }
+  kill -"$sig" "$pid" 2>/dev/null
+  wait "$pid"
+  local rc=$?
+  ((rc == want_rc)) || problems+=("exit $rc, want $want_rc ($(head -c 300 "$tmp/sig.err"))")
+  [[ $state == "before its output" ]] && problems+=("no $wait_for appeared before the run ended: nothing was interrupted")
+  local left
+  left=$(find "$tmp" -name '*.partial*' -o -name '.tomodem.lock' | sed "s#$tmp/##g" | tr '\n' ' ')
+  [[ -n $left ]] && problems+=("left behind: $left")
+  local f
+  for f in $dir/$file; do
+    [[ -e $f ]] || continue
+    case "$f" in
+      *.tif) /usr/bin/python3 "$SRC/tests/reliability/tiff_complete.py" "$f" || problems+=("truncated $f") ;;
+      *) problems+=("$f exists after the signal") ;;
+    esac
+  done
+  local cmd verdict="no partial file, no lock file, no $file under the requested name"
+  cmd=$(shown "$@")
+  if [[ -n $KNOWN_BUG ]]; then
+    if ((${#problems[@]})); then
+      echo "XFAIL $case (known bug: $KNOWN_BUG): ${problems[0]}"
+      verdict="**known bug**: $KNOWN_BUG"
+    else
+      bad "$case: XPASS, the known bug '$KNOWN_BUG' is fixed: drop its known_bug line and run with TOMODEM_UPDATE_DOCS=1"
+    fi
+    KNOWN_BUG=""
+  else
+    for f in "${problems[@]}"; do bad "$case: $f"; done
+    ((${#problems[@]})) || echo "ok   SIG$sig $case ($state, rc $rc)"
+  fi
+  [[ $state == while* ]] && state="while writing ${wait_for%.partial\*}"
+  [[ $wait_for == .tomodem.lock ]] && state="while running"
+  printf '| SIG%s | %s | `tomodem %s` | %s | (interrupted %s) | %s; inputs unchanged |\n' "$sig" "$case" "$cmd" \
+    "$want_rc" "$state" "$verdict" >>"$table"
+  find "$tmp" -name '*.partial*' -delete; rm -rf "$dir"
+}
+signal_row "phantom stopped by SIGTERM mid-write" TERM med 'tomogram.tif.partial*' tomogram.tif -- "$T" phantom --preset medium --seed 1 --out med
+"$T" scene beads.csv container.json --preset S4_5 --out sig_scene.json >/dev/null 2>&1 || bad "scene for the signal rows"
+# A tiny scene simulates 0.3 s in a fraction of a second, and its beads drain out
+# once the hole opens: keep it closed for 100 s (the SIGINT row stops it after 0.3 s)
+# or 2 s (about 2 s of wall time here; the concurrency row lets it finish).
+for d in 100 2; do
+  /usr/bin/python3 - sig_scene.json $d >scene_$d.json <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["phases"][-1]["duration_s"] = float(sys.argv[2])
+s["phases"][-1]["hole"] = "closed"
+s["snapshot_every_s"] = 1.0
+print(json.dumps(s))
+PY
+done
+signal_row "Ctrl-C during a simulation" INT sig_sim .tomodem.lock final.csv -- "$T" simulate scene_100.json --out sig_sim
+sha256sum --quiet -c "$tmp/inputs.sha256" >/dev/null 2>&1 || bad "signals: an input was modified"
+
 # ---- two processes writing the same output at once -------------------------
 "$T" perturb beads.csv --type III --eps-um 5 --seed 1 --out ref1.csv >/dev/null 2>&1
 "$T" perturb beads.csv --type III --eps-um 5 --seed 2 --out ref2.csv >/dev/null 2>&1
@@ -220,31 +318,49 @@ for i in 1 2 3 4 5; do
   if ! cmp -s same.csv ref1.csv && ! cmp -s same.csv ref2.csv; then bad "concurrent perturb: same.csv is neither run's output"; fi
 done
 printf '| concurrency | two `perturb` to one file, 5 times | `tomodem perturb ... --out same.csv` twice at once | 0, 0 | (success) | file equals one run'"'"'s output, never mixed |\n' >>"$table"
-rm -rf twin
+# Two runs into one output FOLDER: each file is complete on its own, but the
+# folder must not end up with the tomograph of one run and the truth of the
+# other. The folder lock (DIR/.tomodem.lock, tomodem/output_lock.hpp) refuses
+# the second run with a message naming the first; if they did not overlap,
+# both succeed and the folder is the later one's. Three tries: a race that
+# went well once proves little.
 "$T" phantom --preset tiny --seed 2 --out ph2 >/dev/null 2>&1 || bad "phantom tiny seed 2"
-"$T" phantom --preset tiny --seed 1 --out twin >/dev/null 2>e1 & p1=$!
-"$T" phantom --preset tiny --seed 2 --out twin >/dev/null 2>e2 & p2=$!
-wait $p1; r1=$?; wait $p2; r2=$?
-twin_bug="TiffStackWriter's temporary name \`<path>.partial\` carries no pid, so two writers share it (volume/tiff_writer.cpp)"
-twin_problems=()
-((r1 == 0 || r2 == 0)) || twin_problems+=("both failed: $(cat e1 e2)")
-for f in tomogram.tif truth.csv container.json; do
-  cmp -s "twin/$f" "ph/$f" || cmp -s "twin/$f" "ph2/$f" || twin_problems+=("twin/$f is neither run's output (corrupt or missing)")
+twin_problems=() twin_refused=0
+for try in 1 2 3; do
+  rm -rf twin
+  "$T" phantom --preset tiny --seed 1 --out twin >/dev/null 2>e1 & p1=$!
+  "$T" phantom --preset tiny --seed 2 --out twin >/dev/null 2>e2 & p2=$!
+  wait $p1; r1=$?; wait $p2; r2=$?
+  ((r1 == 0 || r2 == 0)) || twin_problems+=("try $try: both failed: $(cat e1 e2 | sed "s#$tmp/##g")")
+  for r in "$r1:e1" "$r2:e2"; do
+    ((${r%%:*} == 0)) && continue
+    twin_refused=$((twin_refused + 1))
+    grep -q "in use by another TomoDEM run (pid [0-9]*, tomodem phantom" "${r#*:}" && (($(grep -c '' "${r#*:}") == 1)) ||
+      twin_problems+=("try $try: the failing run gave no one-line refusal: $(cat "${r#*:}" | sed "s#$tmp/##g")")
+  done
+  same=""
+  for ref in ph ph2; do cmp -s twin/tomogram.tif $ref/tomogram.tif && cmp -s twin/truth.csv $ref/truth.csv && same=$ref; done
+  [[ -n $same ]] || twin_problems+=("try $try: twin/ is not one run's output (tomogram.tif and truth.csv of different runs, or corrupt)")
+  find twin -name '*.partial*' -o -name '.tomodem.lock' | grep -q . && twin_problems+=("try $try: partial or lock files left")
 done
-if ((r1 != 0 || r2 != 0)); then
-  # A refusal must say so; an accidental failure (a shared temporary name) is a bug.
-  grep -qi "in use\|another\|locked\|busy" e1 e2 || twin_problems+=("the failing run gave no refusal: $(cat e1 e2 | sed "s#$tmp/##g")")
-fi
-find twin -name '*.partial*' | grep -q . && twin_problems+=("partial files left")
-if ((${#twin_problems[@]})); then
-  echo "XFAIL concurrent phantom (known bug: $twin_bug): ${twin_problems[0]}"
-  twin_verdict="**known bug**: $twin_bug"
-else
-  # A race that went well once proves nothing: say so, keep the row as it is.
-  echo "note concurrent phantom: no corruption this time (known bug: $twin_bug); once fixed, drop twin_bug"
-  twin_verdict="**known bug**: $twin_bug"
-fi
-printf '| concurrency | two `phantom` into one folder | `tomodem phantom --preset tiny --seed 1 --out twin` and `--seed 2` at once | 0 or refused | (see verdict) | %s |\n' "$twin_verdict" >>"$table"
+for p in "${twin_problems[@]}"; do bad "concurrent phantom: $p"; done
+((${#twin_problems[@]})) || echo "ok   concurrent phantom ($twin_refused of 6 runs refused)"
+printf '| concurrency | two `phantom` into one folder, 3 times | `tomodem phantom --preset tiny --seed 1 --out twin` and `--seed 2` at once | 0 and 0, or 0 and 1 | `twin: in use by another TomoDEM run (pid N, tomodem phantom, since T) writing into this folder; wait for it to end or choose another --out` | the folder holds one run'"'"'s complete output |\n' >>"$table"
+# Two simulations into one folder: the second is refused at once, the first completes.
+rm -rf twin_sim
+"$T" simulate scene_2.json --out twin_sim >/dev/null 2>e1 & p1=$!
+for _ in $(seq 100); do [[ -e twin_sim/.tomodem.lock ]] && break; sleep 0.05; done
+"$T" simulate scene_2.json --out twin_sim >/dev/null 2>e2; r2=$?
+wait $p1; r1=$?
+sim_problems=()
+((r1 == 0)) || sim_problems+=("the first simulation failed (rc $r1): $(cat e1)")
+((r2 == 1)) && grep -q "in use by another TomoDEM run (pid $p1, tomodem simulate" e2 ||
+  sim_problems+=("the second was not refused naming pid $p1 (rc $r2): $(cat e2 | sed "s#$tmp/##g")")
+[[ -s twin_sim/final.csv && -s twin_sim/summary.json ]] || sim_problems+=("twin_sim/ lacks final.csv or summary.json")
+find twin_sim -name '*.partial*' -o -name '.tomodem.lock' | grep -q . && sim_problems+=("partial or lock files left")
+for p in "${sim_problems[@]}"; do bad "concurrent simulate: $p"; done
+((${#sim_problems[@]})) || echo "ok   concurrent simulate (second refused)"
+printf '| concurrency | second `simulate` into a folder a simulation is writing | `tomodem simulate scene_2.json --out twin_sim` twice | 0, then 1 | `twin_sim: in use by another TomoDEM run (pid N, tomodem simulate, since T) writing into this folder; wait for it to end or choose another --out` | the first run completes, nothing of the second |\n' >>"$table"
 echo "done concurrency rows"
 
 # ---- the table in the doc must be this one -----------------------------------

@@ -1,5 +1,7 @@
 // Atomic file output: every writer of the contract goes through here, so an
-// interrupted run never leaves a truncated file under the requested name.
+// interrupted run never leaves a truncated file under the requested name. The
+// temporary name is registered with the CLI's signal handler while it exists
+// (tomodem/signal_cleanup.hpp), so SIGTERM or Ctrl-C leaves no partial file.
 #include <unistd.h>
 
 #include <cerrno>
@@ -11,6 +13,7 @@
 
 #include "tomodem/error.hpp"
 #include "tomodem/io.hpp"
+#include "tomodem/signal_cleanup.hpp"
 
 namespace tomodem {
 
@@ -24,6 +27,7 @@ std::string partial_name(const std::string& path) {
 
 void write_file_atomic(const std::string& path, const std::function<void(std::ostream&)>& fill) {
     const std::string tmp = partial_name(path);
+    const PartialFileGuard guard(tmp);  // before the file exists: no window where a kill leaves it
     {
         std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
         if (!out) throw IoError("cannot write " + path + ": " + std::strerror(errno));

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "tomodem/signal_cleanup.hpp"
 #include "tomodem/volume.hpp"
 #include "volume/tiff_format.hpp"
 
@@ -89,6 +90,7 @@ struct TiffStackWriter::Impl {
     int fd = -1;
     std::size_t written = 0;
     bool finished = false;
+    PartialFileGuard cleanup;  // a SIGTERM of the CLI removes the partial file
 };
 
 TiffStackWriter::TiffStackWriter(const std::string& path, Dims dims, VoxelType type, Spacing spacing)
@@ -153,6 +155,7 @@ TiffStackWriter::TiffStackWriter(const std::string& path, Dims dims, VoxelType t
     put32(head, yn);
     put32(head, yd);
 
+    m.cleanup.watch(m.partial);
     m.fd = ::open(m.partial.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (m.fd < 0) throw IoError(m.partial + ": cannot create: " + detail::errno_text());
     detail::write_all(m.fd, head.data(), head.size(), m.partial);
@@ -227,6 +230,7 @@ void TiffStackWriter::finish() {
         throw IoError(m.path + ": cannot rename " + m.partial + " to it: " + detail::errno_text());
     }
     m.finished = true;
+    m.cleanup.release();
 }
 
 }  // namespace tomodem

@@ -6,6 +6,7 @@
 #include <bit>
 #include <cstdio>
 
+#include "tomodem/signal_cleanup.hpp"
 #include "tomodem/volume.hpp"
 #include "volume/tiff_format.hpp"
 
@@ -138,6 +139,7 @@ AnyVolume read_raw(const std::string& path, Dims dims, VoxelType type, Spacing s
 template <class T>
 void write_raw(const std::string& path, const Volume<T>& v) {
     const std::string partial = path + ".partial." + std::to_string(::getpid());
+    const PartialFileGuard guard(partial);
     const int fd = ::open(partial.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) throw IoError(partial + ": cannot create: " + detail::errno_text());
     try {
