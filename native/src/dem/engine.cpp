@@ -137,7 +137,7 @@ struct PairSlot {
     V3 j_prev;  // its impulse on i over the previous step (N s)
     // Constant while the list lives (fixed flags change only with a rebuild).
     double rsum = 0.0;  // r_i + r_j (m)
-    double rmin = 0.0;  // min(r_i, r_j) (m)
+    double inv_rmin = 0.0;  // 1 / min(r_i, r_j) (1/m)
     double meff = 0.0;  // 1 / (1/m_i + 1/m_j), an immobilised bead counting as infinite
 };
 struct WallSlot {
@@ -162,6 +162,7 @@ public:
         const Material& m = scene.material;
         const std::size_t n = scene.beads.size();
         x_.resize(n), v_.resize(n), w_.resize(n), x0_.resize(n), jtot_.assign(n, V3{0, 0, 0});
+        disp2_.assign(n, 0.0);
         r_.resize(n), inv_m_.resize(n), mass_.resize(n), inv_I_.resize(n);
         fixed_.assign(n, 0), alive_.assign(n, 1);
         double rsum = 0.0;
@@ -235,6 +236,8 @@ private:
     double acc_bound_ = 1e300;       // bound on bead accelerations (m/s^2), from the last step
     double reach_ = 0.0;             // bound on how far a pair can close within a step (m)
     double step_max_overlap_ = 0.0, step_max_speed_ = 0.0, step_max_disp_ = 0.0;
+    double step_min_height_ = 0.0;  // lowest free centre above the bottom plane (m), last step
+    std::vector<double> disp2_;     // per bead: squared displacement since the last rebuild
     double removed_energy_ = 0.0;
 };
 
@@ -360,7 +363,7 @@ void Engine::rebuild() {
     active_count_ = static_cast<std::int64_t>(free_.size());
     for (PairSlot& p : pairs_) {
         p.rsum = r_[p.i] + r_[p.j];
-        p.rmin = std::min(r_[p.i], r_[p.j]);
+        p.inv_rmin = 1.0 / std::min(r_[p.i], r_[p.j]);
         p.meff = 1.0 / ((fixed_[p.i] ? 0.0 : inv_m_[p.i]) + (fixed_[p.j] ? 0.0 : inv_m_[p.j]));
     }
     need_rebuild_ = false;
@@ -445,7 +448,7 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
     out.Ti = (-r_[i] * dt) * nxf;
     out.Tj = (-r_[j] * dt) * nxf;
     p.j_prev = out.J;
-    out.overlap_rel = ov / p.rmin;
+    out.overlap_rel = ov * p.inv_rmin;
     max_ov = std::max(max_ov, out.overlap_rel);
     return true;
 }
@@ -490,7 +493,7 @@ void Engine::step() {
     const int n = static_cast<int>(x_.size());
     const double dt = dt_;
     const V3 gdt = dt * g_, gdt2 = (0.5 * dt * dt) * g_;
-    double max_ov = 0.0, max_ov_wall = 0.0, max_v2 = 0.0, max_d2 = 0.0, max_a2 = dot(g_, g_);
+    double max_ov = 0.0, max_ov_wall = 0.0, max_v2 = 0.0, max_d2 = 0.0, max_a2 = dot(g_, g_), min_h = 1e300;
     // No pair can close more than this within the step: both beads at the
     // largest speed, plus the largest external acceleration the propagator
     // may be given (a no-contact verdict here is the propagator's own).
@@ -500,7 +503,7 @@ void Engine::step() {
     // The maxima are passed in, not captured: inside the parallel loop they
     // must be the reduction's private copies.
     auto integrate = [this, dt, &gdt, &gdt2](int i, const V3& J, const V3& P, const V3& T, double& max_a2, double& max_v2,
-                                             double& max_d2) {
+                                             double& max_d2, double& min_h) {
         const double im = inv_m_[i];
         jtot_[i] = J;
         const V3 acc = g_ + inv_m_dt_[i] * J;
@@ -510,7 +513,9 @@ void Engine::step() {
         w_[i] = w_[i] + inv_I_[i] * T;
         max_v2 = std::max(max_v2, dot(v_[i], v_[i]));
         const V3 moved = x_[i] - x0_[i];
-        max_d2 = std::max(max_d2, dot(moved, moved));
+        disp2_[i] = dot(moved, moved);
+        max_d2 = std::max(max_d2, disp2_[i]);
+        min_h = std::min(min_h, walls_.height(x_[i]));
     };
     const bool parallel = threads_ > 1 && np + nw >= opt_.parallel_min_contacts;
     if (!parallel) {
@@ -532,7 +537,7 @@ void Engine::step() {
             BeadSum& a = acc_[p.i];
             a.J = a.J + o.J, a.P = a.P + o.P, a.T = a.T + o.Ti;
         }
-        for (int i : free_) integrate(i, acc_[i].J, acc_[i].P, acc_[i].T, max_a2, max_v2, max_d2);
+        for (int i : free_) integrate(i, acc_[i].J, acc_[i].P, acc_[i].T, max_a2, max_v2, max_d2, min_h);
     } else {
 #pragma omp parallel num_threads(threads_)
         {
@@ -546,9 +551,11 @@ void Engine::step() {
                 Impulse& out = wall_out_[k];
                 if (!wall_impulse(wall_pairs_[k], out, max_ov_wall)) out.overlap_rel = -1.0;
             }
-            // Gather per bead in its fixed contact order (after the implicit barrier).
+            // Gather per bead in its fixed contact order (after the implicit
+            // barrier). No barrier of its own: the region's end is one, and
+            // the reductions are complete there (two waits per step, not three).
             const int nf = static_cast<int>(free_.size());
-#pragma omp for schedule(static) reduction(max : max_v2, max_d2, max_a2)
+#pragma omp for schedule(static) reduction(max : max_v2, max_d2, max_a2) reduction(min : min_h) nowait
             for (int f = 0; f < nf; ++f) {
                 const int i = free_[f];
                 V3 J{0, 0, 0}, P{0, 0, 0}, T{0, 0, 0};
@@ -567,7 +574,7 @@ void Engine::step() {
                     if (o.overlap_rel == -1.0) continue;
                     J = J + o.J, P = P + o.P, T = T + o.Ti;
                 }
-                integrate(i, J, P, T, max_a2, max_v2, max_d2);
+                integrate(i, J, P, T, max_a2, max_v2, max_d2, min_h);
             }
         }
     }
@@ -578,7 +585,23 @@ void Engine::step() {
     step_max_speed_ = std::sqrt(max_v2);
     step_max_disp_ = std::sqrt(max_d2);
     if (!std::isfinite(max_v2)) throw NotConverged("dem: a bead velocity became non-finite; reduce time_step_s");
-    if (step_max_disp_ > 0.5 * skin_) need_rebuild_ = true;
+    step_min_height_ = min_h;
+    // A pair missing from the list has d > r_i + r_j + skin at the rebuild;
+    // it can touch within the next step only if the two beads have moved,
+    // together, by more than skin minus what they may close in that step
+    // (reach_ of the next step). Checked with the two largest displacements,
+    // not twice the largest: one fast bead alone no longer triggers a
+    // rebuild at half the skin. Walls are covered too (one bead, d1 <= d1 + d2).
+    const double reach_next = 2.0 * step_max_speed_ * dt + dt * dt * acc_bound_;
+    if (2.0 * step_max_disp_ + reach_next > skin_) {
+        double d1 = 0.0, d2 = 0.0;  // the two largest squared displacements
+        for (int i : free_) {
+            const double q = disp2_[i];
+            if (q > d1) d2 = d1, d1 = q;
+            else if (q > d2) d2 = q;
+        }
+        if (std::sqrt(d1) + std::sqrt(d2) + reach_next > skin_) need_rebuild_ = true;
+    }
 }
 
 double Engine::max_overlap_rel(bool include_fixed_pairs) const {
@@ -697,7 +720,7 @@ SimulationResult Engine::run(const Progress& progress) {
             res.max_speed_m_s = std::max(res.max_speed_m_s, step_max_speed_);
             if (step_max_speed_ > slow_m_s) last_busy_t = t;
             // Beads whose centre fell below the shutter level have left.
-            for (std::size_t i = 0; i < x_.size(); ++i) {
+            for (std::size_t i = 0; step_min_height_ < -walls_.hole_depth() && i < x_.size(); ++i) {
                 if (alive_[i] && !fixed_[i] && walls_.height(x_[i]) < -walls_.hole_depth()) {
                     removed_energy_ += 0.5 * mass_[i] * dot(v_[i], v_[i]) + 0.5 / inv_I_[i] * dot(w_[i], w_[i]) -
                                        mass_[i] * dot(g_, x_[i]);

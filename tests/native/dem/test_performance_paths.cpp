@@ -5,6 +5,8 @@
 // often the list is rebuilt, never which contacts act.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "dem_test_util.hpp"
@@ -62,6 +64,41 @@ TEST(FastPaths, NeighbourSkinChangesRebuildsButNotTheTrajectory) {
     thin.skin_rel = 0.05;   // rebuilt often
     thick.skin_rel = 0.6;   // many more listed pairs that do not touch
     expect_same_bits(simulate(s, thin, {}), simulate(s, thick, {}));
+}
+
+// One fast bead through a still lattice: the list is rebuilt from the two
+// largest displacements (the projectile's and a struck bead's), not at half
+// the skin of the projectile alone, and a thin skin must still catch every
+// contact, including those that begin inside a step.
+TEST(FastPaths, OneFastBeadThroughAStillLatticeMissesNoContactWithAThinSkin) {
+    Scene s = test::base_scene(0.5, 4e-4, 1e-5, 0.012, 0.3);
+    std::int64_t id = 1;
+    for (int a = 0; a < 4; ++a) {
+        for (int b = 0; b < 4; ++b) {
+            s.beads.push_back(test::bead(id++, 1000.0 * a, 1000.0 * b + 37.0 * a, 5000.0, 250.0));
+        }
+    }
+    // Head-on at the lattice's first bead, 1 m/s: 10 um a step. The thin
+    // skin, 25 um, is just above what a pair can close in one step (2 v dt =
+    // 20 um, docs/dem.md "Limits"). The gap, 327 um, is 27 um after 30 steps:
+    // a test blind to the step's own closing would rebuild every 3 steps
+    // (30 um moved > 25), leave the pair out at that gap and miss its first
+    // contact step.
+    Bead shot = test::bead(id, -827.0, 0.0, 5000.0, 250.0);
+    shot.velocity_um_s = {1.0e6, 0.0, 0.0};
+    s.beads.push_back(shot);
+    SimulationOptions thin, thick;
+    thin.threads = thick.threads = 1;
+    thin.skin_rel = 0.1;
+    thick.skin_rel = 0.6;
+    const SimulationResult a = simulate(s, thin, {}), b = simulate(s, thick, {});
+    // The shot struck the lattice: at least one lattice bead moves.
+    double moved = 0.0;
+    for (const Bead& q : a.beads) {
+        if (q.id != id) moved = std::max(moved, std::abs(q.velocity_um_s[0]));
+    }
+    EXPECT_GT(moved, 1e4);  // um/s
+    expect_same_bits(a, b);
 }
 
 }  // namespace
