@@ -11,8 +11,10 @@ echo "## Detection (\`tomodem segment\` vs scikit-image + SciPy)"
 echo
 load_note
 echo
-# (phantom, voxel um, downsample factors); --quick keeps the cheap half
-if [[ -n "${DET_RUNS:-}" ]]; then runs=("$DET_RUNS"); elif ((QUICK)); then runs=("small 25 2" "medium 27.5 2"); else runs=("small 25 1 2" "medium 27.5 1 2 4"); fi
+# (phantom, voxel um, downsample factors): detection at full, 1/2 and 1/4
+# scale, each with refinement at full resolution and without (--no-refine);
+# --quick keeps the small phantom at full and 1/2 scale
+if [[ -n "${DET_RUNS:-}" ]]; then runs=("$DET_RUNS"); elif ((QUICK)); then runs=("small 25 1 2"); else runs=("small 25 1 2 4" "medium 27.5 1 2 4"); fi
 rows="$WORK/detection_rows.csv"
 echo "phantom,tool,downsample,wall_s,rss_mb,json,beads_csv" >"$rows"
 for spec in "${runs[@]}"; do
@@ -23,6 +25,10 @@ for spec in "${runs[@]}"; do
     measure "$o" "$T" segment "$d/tomogram.tif" --out "$o.csv" --downsample "$ds" --threads 2
     "$T" compare "$d/truth.csv" "$o.csv" --json "$o.cmp.json" --pairs "$o.pairs.csv" >/dev/null
     echo "$ph,tomodem,$ds,$(cat "$o.wall"),$(cat "$o.rss"),$o.cmp.json,$o.csv" >>"$rows"
+    n="$WORK/det_${ph}_ds${ds}_norefine"
+    measure "$n" "$T" segment "$d/tomogram.tif" --out "$n.csv" --downsample "$ds" --threads 2 --no-refine
+    "$T" compare "$d/truth.csv" "$n.csv" --json "$n.cmp.json" --pairs "$n.pairs.csv" >/dev/null
+    echo "$ph,tomodem --no-refine,$ds,$(cat "$n.wall"),$(cat "$n.rss"),$n.cmp.json,$n.csv" >>"$rows"
     p="$WORK/det_${ph}_ds${ds}_skimage"
     if measure "$p" /usr/bin/python3 "$ROOT/bench/peers/skimage_segment.py" "$d/tomogram.tif" "$p.csv" \
          --voxel-um "$vox" --bead-radius-um 275 --downsample "$ds" --container "$d/container.json"; then
@@ -54,20 +60,23 @@ print("|---|---|---|---|---|---|---|---|---|---|---|---|")
 wall = {(o["phantom"], o["tool"], o["downsample"]): float(o["wall_s"]) for o in out}
 for o in out:
     peer = wall.get((o["phantom"], "skimage", o["downsample"]))
-    ratio = f"{float(o['wall_s']) / peer:.2f}" if o["tool"] == "tomodem" and peer else ""
+    ratio = f"{float(o['wall_s']) / peer:.2f}" if o["tool"] != "skimage" and peer else ""
     print(f"| {o['phantom']} | {o['tool']} | {o['downsample']} | {float(o['wall_s']):.1f} | {o['rss_mb']} | "
           f"{o['matched']} / {o['truth']} ({100 * o['rate']:.1f} %) | {o['false']} | {o['med']:.2f} | {o['rms']:.2f} | "
           f"{o['rbias']:+.2f} | {o['rrms']:.2f} | {ratio} |")
 print()
 print("Centre and radius errors are over the matched pairs (`tomodem compare`, optimal assignment with radius "
       "agreement); a false bead is one in the detected list with no truth partner. `time vs peer` < 1: TomoDEM "
-      "is faster. The peer runs one thread (SciPy/scikit-image), TomoDEM `--threads 2`; single runs (long). The peer is given the true container.json (TomoDEM estimates it from the image).")
+      "is faster. `downsample` K: detection on K x K x K block means (1 = full scale); `tomodem` then refines every "
+      "bead at full resolution, `tomodem --no-refine` keeps the detection-scale fit (volume-equivalent sphere). "
+      "The peer runs one thread (SciPy/scikit-image), TomoDEM `--threads 2`; single runs (long). The peer is given "
+      "the true container.json and bead radius (TomoDEM estimates both from the image).")
 try:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4))
-    for tool, m in (("tomodem", "o"), ("skimage", "s")):
+    for tool, m in (("tomodem", "o"), ("tomodem --no-refine", "^"), ("skimage", "s")):
         pts = [o for o in out if o["tool"] == tool]
         ax.scatter([float(o["wall_s"]) for o in pts], [o["rms"] for o in pts], marker=m, label=tool)
         for o in pts:

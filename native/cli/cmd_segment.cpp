@@ -4,6 +4,7 @@
 #include "command.hpp"
 #include "progress_bar.hpp"
 #include "tomodem/io.hpp"
+#include "tomodem/output_lock.hpp"
 #include "tomodem/segment.hpp"
 
 namespace tomodem::cli {
@@ -42,10 +43,12 @@ int run_segment(Args& a) {
     const auto stages = a.option("stages-out");
     o.keep_stages = stages.has_value();
     a.finish(1);
+    const auto stages_lock = stages ? std::make_unique<OutputFolderLock>(*stages, "segment") : nullptr;
     SegmentResult r = segment_file(in, o, Progress(terminal_progress(), "segment"));
     write_beads_csv(out, r.beads);
     if (stages) write_segment_stages(*stages, r);
     if (report) write_file_atomic(*report, to_json(r.report).dump(2) + "\n");
+    for (const auto& w : r.report.warnings) std::cerr << "segment: warning: " << w << "\n";
     const auto& c = r.report.fit;
     std::cerr << "segment: " << r.beads.size() << " beads (" << c.merged << " merged, " << c.split << " split, "
               << c.flagged << " flagged) in " << r.report.wall_s << " s, peak " << r.report.peak_rss_mb << " MB\n";
@@ -66,7 +69,9 @@ TOMOGRAM is a TIFF stack or a folder of single-slice TIFFs in name order.
   --voxel-um S|SX,SY,SZ    voxel size; overrides the TIFF calibration (required
                            when the TIFF has none: segment never guesses it)
   --downsample K           detect at 1/K scale (block means), refine at full
-                           resolution; default automatic (1 up to 100 M voxels)
+                           resolution; default automatic (1 up to 100 M voxels,
+                           never below 8 voxels of bead radius while memory allows;
+                           a smaller radius is warned about on stderr and in the report)
   --threads T              threads (default: all cores)
   --report REPORT.json     counts, every estimate, timings and peak memory per stage
   --stages-out DIR         DIR/binary.tif, DIR/distance.tif, DIR/labels.tif

@@ -33,6 +33,7 @@ namespace tomodem {
 struct SegmentOptions {
     std::optional<std::array<double, 3>> voxel_um;  // overrides the TIFF calibration
     int downsample = 0;            // detection scale K; 0: auto (1 while the volume is small)
+    double auto_max_voxels = 100e6;  // auto: the smallest K whose detection grid has at most this many voxels
     int threads = 0;               // 0: OpenMP default
     bool refine = true;            // sub-voxel refinement at full resolution
     double h_um = -1;              // watershed h; < 0: from the bead radius
@@ -41,6 +42,13 @@ struct SegmentOptions {
     SphereFitOptions fit;          // merge / split / flag thresholds (h_um is set from above)
     RefineOptions refine_options;
     bool keep_stages = false;      // return binary, distance and label images
+    // Below this bead radius (voxels at the detection scale) detection loses
+    // beads: the automatic downsample goes finer while memory allows, and a
+    // radius still below it is reported in SegmentReport::warnings.
+    double min_detection_radius_vox = 8.0;
+    // Final fits overlapping by more than this x the smaller radius: the
+    // smaller is a fragment and is dropped (drop_overlapping_beads).
+    double max_overlap = 0.25;
 };
 
 struct StageRecord {
@@ -65,9 +73,12 @@ struct SegmentReport {
     bool refined = false;
     RefineReport refine;
     std::size_t beads = 0;
+    std::size_t overlap_dropped = 0;  // fragments removed after the fit (drop_overlapping_beads)
     std::vector<StageRecord> stages;
     double wall_s = 0, peak_rss_mb = 0;
+    double detection_radius_vox = 0;  // estimated bead radius in voxels at the detection scale
     std::vector<std::string> notes;
+    std::vector<std::string> warnings;  // results likely degraded (e.g. beads too small at the detection scale)
 };
 
 struct SegmentResult {

@@ -83,6 +83,7 @@ struct SphereFitOptions {
 
 struct SphereFitReport {
     std::size_t regions = 0, beads = 0, merged = 0, split = 0, flagged = 0, dropped = 0;
+    std::size_t trimmed = 0;  // regions cut back to their one inscribed sphere (a neighbour's piece removed)
     std::size_t border = 0, under_segmented = 0, bad_cut = 0, aspherical = 0;
     double reference_volume_um3 = 0, reference_radius_um = 0;
 };
@@ -97,6 +98,13 @@ struct SphereFitResult {
 // (label = bead id, 0 elsewhere), so the stage image shows what was found.
 SphereFitResult fit_spheres(LabelVolume& labels, const Volume<float>& dist, const SphereFitOptions& options = {},
                             const Progress& progress = {});
+
+// Glass beads do not interpenetrate: of two fits overlapping by more than
+// max_overlap x the smaller radius, the flagged one (else the smaller) is a
+// fragment or a failed fit and is removed; 2 x max_overlap when the one to
+// remove is not flagged (pressed beads fuse over a wide contact).
+// Returns the number removed; the order of the others is kept.
+std::size_t drop_overlapping_beads(BeadList& beads, double max_overlap = 0.25);
 
 struct RefineOptions {
     double shell_um = -1;          // half-width of the first shell; < 0: 3 voxels + 1.5 x detection voxel

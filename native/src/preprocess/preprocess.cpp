@@ -311,12 +311,20 @@ void judge_phases(TwoPhaseLevels& L, double residual) {
                 (L.glass_level - L.void_level) > std::max(3.5 * residual, 1e-9) && L.separation > 2.0;
 }
 
-// Voxels at least as bright as half way from the interior to the wall (the
-// plate, the hole tube, splashes), grown by margin voxels.
-void exclude_bright(const Volume<float>& sm, std::vector<uint8_t>& inside, float level, int margin) {
+// Voxels at least as bright as half way from the interior to the wall, grown
+// by margin voxels, that belong to the container: the grown bright regions
+// connected to the excluded outside (the plate, the hole tube; a plate barely
+// above the level is fragmented, the growth joins it). Grown bright blobs
+// wholly inside (splashes, often lying on a bead) stay: the threshold makes
+// them glass and the small-component removal takes those in the air.
+// Excluding them with the margin deleted whole beads (5 of the 7 missed on
+// `medium`).
+// Returns the bright voxels left inside (1), the cores of splashes.
+std::vector<uint8_t> exclude_bright(const Volume<float>& sm, std::vector<uint8_t>& inside, float level, int margin) {
     const Dims d = sm.dims();
     std::vector<uint8_t> bright(d.count(), 0);
     for (std::size_t p = 0; p < d.count(); ++p) bright[p] = sm.data()[p] >= level;
+    std::vector<uint8_t> core = bright;
     // Separable max filter (a cube) of half-width margin.
     for (int axis = 0; axis < 3 && margin > 0; ++axis) {
         std::vector<uint8_t> out(bright.size(), 0);
@@ -330,8 +338,77 @@ void exclude_bright(const Volume<float>& sm, std::vector<uint8_t>& inside, float
         }
         bright.swap(out);
     }
-    for (std::size_t p = 0; p < d.count(); ++p)
-        if (bright[p]) inside[p] = 0;
+    // 2 = grown bright inside voxel reached from the outside (6-connected).
+    const std::size_t sy = d.nx, sz = d.slice();
+    auto for_neighbours = [&](std::size_t p, auto&& f) {
+        const std::size_t i = p % d.nx, j = (p / d.nx) % d.ny, k = p / sz;
+        if (i > 0) f(p - 1);
+        if (i + 1 < d.nx) f(p + 1);
+        if (j > 0) f(p - sy);
+        if (j + 1 < d.ny) f(p + sy);
+        if (k > 0) f(p - sz);
+        if (k + 1 < d.nz) f(p + sz);
+    };
+    std::vector<std::size_t> queue;
+    for (std::size_t p = 0; p < d.count(); ++p) {
+        if (!bright[p] || !inside[p]) continue;
+        bool seed = false;
+        for_neighbours(p, [&](std::size_t q) { seed = seed || !inside[q]; });
+        if (seed) bright[p] = 2, queue.push_back(p);
+    }
+    for (std::size_t h = 0; h < queue.size(); ++h)
+        for_neighbours(queue[h], [&](std::size_t q) {
+            if (bright[q] == 1 && inside[q]) bright[q] = 2, queue.push_back(q);
+        });
+    for (std::size_t p = 0; p < d.count(); ++p) {
+        if (bright[p] == 2) inside[p] = 0;
+        core[p] = core[p] && inside[p];
+    }
+    return core;
+}
+
+// Glass components (6-connected) of at most max_voxels that hold a splash
+// core: a splash in the air, which the threshold makes a bead-sized blob.
+// Beads touch their neighbours, so a bead with a splash on it lies in a
+// component far larger than one bead and stays. Returns {removed, voxels}.
+std::pair<std::uint64_t, std::uint64_t> remove_bright_specks(Volume<uint8_t>& binary, const std::vector<uint8_t>& core,
+                                                             std::uint64_t max_voxels) {
+    const Dims d = binary.dims();
+    const std::size_t sy = d.nx, sz = d.slice();
+    std::vector<uint8_t> seen(d.count(), 0);
+    std::vector<std::size_t> comp;
+    std::uint64_t removed = 0, voxels = 0;
+    uint8_t* B = binary.data();
+    for (std::size_t p0 = 0; p0 < d.count(); ++p0) {
+        if (!core[p0] || !B[p0] || seen[p0]) continue;
+        // seen: 2 = this search, 1 = an earlier one (removed, or part of a big
+        // component: meeting it makes this one big too).
+        comp.assign(1, p0);
+        seen[p0] = 2;
+        bool big = false;
+        for (std::size_t h = 0; h < comp.size() && !big; ++h) {
+            const std::size_t p = comp[h];
+            const std::size_t i = p % d.nx, j = (p / d.nx) % d.ny, k = p / sz;
+            auto visit = [&](std::size_t q) {
+                if (!B[q]) return;
+                if (seen[q] == 1) big = true;
+                else if (seen[q] == 0) seen[q] = 2, comp.push_back(q);
+            };
+            if (i > 0) visit(p - 1);
+            if (i + 1 < d.nx) visit(p + 1);
+            if (j > 0) visit(p - sy);
+            if (j + 1 < d.ny) visit(p + sy);
+            if (k > 0) visit(p - sz);
+            if (k + 1 < d.nz) visit(p + sz);
+            big = comp.size() > max_voxels;
+        }
+        for (std::size_t p : comp) seen[p] = 1;
+        if (big) continue;
+        for (std::size_t p : comp) B[p] = 0;
+        ++removed;
+        voxels += comp.size();
+    }
+    return {removed, voxels};
 }
 
 }  // namespace
@@ -372,7 +449,7 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
     progress.report(0.4);
 
     // Container: given, detected, or none.
-    std::vector<uint8_t> inside;
+    std::vector<uint8_t> inside, splash_core;
     rep.wall_margin_um = opt.wall_margin_um >= 0 ? opt.wall_margin_um : 2.0 * rep.sigma_um + vox;
     if (opt.container) {
         rep.container_given = true;
@@ -385,7 +462,7 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
             const auto L = isodata_levels(sample_inside(sm, &inside, 0, d.nz, 4000000));
             const double level = 0.5 * (std::max(L.glass_level, L.threshold) + rep.wall.wall_level);
             if (rep.wall.wall_level > L.glass_level) {
-                exclude_bright(sm, inside, static_cast<float>(level),
+                splash_core = exclude_bright(sm, inside, static_cast<float>(level),
                                static_cast<int>(std::ceil(rep.wall_margin_um / vox)));
                 rep.bright_level = level;
             }
@@ -472,6 +549,12 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
     const double bead_vox = 4.0 / 3.0 * std::numbers::pi * std::pow(rep.bead_radius_um, 3) / (s.x * s.y * s.z);
     const auto min_vox = static_cast<std::uint64_t>(std::max(8.0, opt.min_object_fraction * bead_vox));
     std::tie(rep.splashes_removed, rep.splash_voxels) = remove_small_components(res.binary, min_vox);
+    if (!splash_core.empty()) {
+        const auto [n, v] = remove_bright_specks(res.binary, splash_core, static_cast<std::uint64_t>(1.5 * bead_vox));
+        rep.splashes_removed += n;
+        rep.splash_voxels += v;
+        splash_core = std::vector<uint8_t>();
+    }
     progress.report(0.9);
     if (opt.fill_bubbles) {
         std::vector<uint8_t> excluded;

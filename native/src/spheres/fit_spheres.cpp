@@ -97,6 +97,45 @@ std::uint32_t max_label(const LabelVolume& L) {
     return m;
 }
 
+// Inscribed spheres of one region (crop holds its distance map, 0 outside;
+// lo: the crop's corner in the image): centres (um, crop frame) and radii.
+// Candidates are voxels of the crop at least min_r deep that are local maxima
+// of the whole image's distance map (26-neighbours), taken deepest first
+// (raster order on ties); one is kept when it lies outside every kept sphere
+// by 0.75 of the two radii together (two touching beads: 2 R apart).
+std::vector<std::array<double, 4>> inscribed_spheres(const Volume<float>& crop, const Volume<float>& dist,
+                                                     const std::array<std::size_t, 3>& lo, double min_r) {
+    const Dims cd = crop.dims(), d = dist.dims();
+    const Spacing s = crop.spacing();
+    struct Cand { float r; std::size_t i, j, k; };
+    std::vector<Cand> cand;
+    for (std::size_t k = 0; k < cd.nz; ++k)
+        for (std::size_t j = 0; j < cd.ny; ++j)
+            for (std::size_t i = 0; i < cd.nx; ++i) {
+                const float v = crop(i, j, k);
+                if (!(v >= min_r)) continue;
+                const std::size_t I = lo[0] + i, J = lo[1] + j, K = lo[2] + k;
+                bool peak = true;
+                for (int dz = -1; dz <= 1 && peak; ++dz)
+                    for (int dy = -1; dy <= 1 && peak; ++dy)
+                        for (int dx = -1; dx <= 1 && peak; ++dx) {
+                            const std::ptrdiff_t a = std::ptrdiff_t(I) + dx, b = std::ptrdiff_t(J) + dy, c = std::ptrdiff_t(K) + dz;
+                            if (a < 0 || b < 0 || c < 0 || a >= std::ptrdiff_t(d.nx) || b >= std::ptrdiff_t(d.ny) || c >= std::ptrdiff_t(d.nz)) continue;
+                            if (dist(a, b, c) > v) peak = false;
+                        }
+                if (peak) cand.push_back({v, i, j, k});
+            }
+    std::stable_sort(cand.begin(), cand.end(), [](const Cand& x, const Cand& y) { return x.r > y.r; });
+    std::vector<std::array<double, 4>> out;
+    for (const Cand& c : cand) {
+        const double x = (c.i + 0.5) * s.x, y = (c.j + 0.5) * s.y, z = (c.k + 0.5) * s.z;
+        bool apart = true;
+        for (const auto& o : out) apart = apart && std::hypot(x - o[0], y - o[1], z - o[2]) >= 0.75 * (o[3] + c.r);
+        if (apart) out.push_back({x, y, z, double(c.r)});
+    }
+    return out;
+}
+
 }  // namespace
 
 std::vector<RegionStats> region_statistics(const LabelVolume& labels, const Volume<float>& dist) {
@@ -274,6 +313,59 @@ SphereFitResult fit_spheres(LabelVolume& labels, const Volume<float>& dist, cons
                     for (std::size_t i = 0; i < cd.nx; ++i)
                         if (labels(lo[0] + i, lo[1] + j, lo[2] + k) == l)
                             crop(i, j, k) = dist(lo[0] + i, lo[1] + j, lo[2] + k);
+            // Accept a split of the region into parts 1..np of pl (crop
+            // coordinates; 0: voxels that leave the region): part 1 keeps
+            // label l, the others get new labels.
+            auto accept = [&](const LabelVolume& pl, std::uint32_t np, std::vector<Region> part_regions) {
+            // Accept: part 1 keeps label l, the others get new labels.
+            std::vector<std::uint32_t> lab(np + 1, 0);
+            lab[1] = l;
+            for (std::uint32_t p = 2; p <= np; ++p) lab[p] = ++next_label;
+            for (std::size_t k = 0; k < cd.nz; ++k)
+                for (std::size_t j = 0; j < cd.ny; ++j)
+                    for (std::size_t i = 0; i < cd.nx; ++i) {
+                        const std::uint32_t p = pl(i, j, k);
+                        std::uint32_t& v = labels(lo[0] + i, lo[1] + j, lo[2] + k);
+                        if (v == l) v = lab[p];  // unassigned voxels (p = 0) leave the region
+                    }
+            for (std::uint32_t p = 1; p <= np; ++p) {
+                Region pr = part_regions[p];
+                // Part moments are in crop coordinates: shift to the image.
+                Moments m;
+                const double ox = lo[0] * s.x, oy = lo[1] * s.y, oz = lo[2] * s.z;
+                const Moments& q = pr.m;
+                m.n = q.n;
+                m.sx = q.sx + ox * q.n, m.sy = q.sy + oy * q.n, m.sz = q.sz + oz * q.n;
+                m.sxx = q.sxx + 2 * ox * q.sx + ox * ox * q.n;
+                m.syy = q.syy + 2 * oy * q.sy + oy * oy * q.n;
+                m.szz = q.szz + 2 * oz * q.sz + oz * oz * q.n;
+                m.sxy = q.sxy + ox * q.sy + oy * q.sx + ox * oy * q.n;
+                m.sxz = q.sxz + ox * q.sz + oz * q.sx + ox * oz * q.n;
+                m.syz = q.syz + oy * q.sz + oz * q.sy + oy * oz * q.n;
+                pr.m = m;
+                pr.max_at = {pr.max_at[0] + ox, pr.max_at[1] + oy, pr.max_at[2] + oz};
+                for (int a = 0; a < 3; ++a) pr.lo[a] += lo[a], pr.hi[a] += lo[a];
+                // Parts cut by the image border stay flagged.
+                const bool pb = pr.lo[0] == 0 || pr.lo[1] == 0 || pr.lo[2] == 0 || pr.hi[0] + 1 == d.nx ||
+                                pr.hi[1] + 1 == d.ny || pr.hi[2] + 1 == d.nz;
+                pr.border = pb;
+                const Out out{p == 1 ? l : lab[p], pb ? BeadStatus::Flagged : BeadStatus::Split, pb ? "border" : ""};
+                if (p == 1) final_reg[l] = pr;
+                else extra.push_back(pr);
+                outs.push_back(out);
+            }
+            };
+            // A split is kept when every part is a plausible bead.
+            auto plausible = [&](const std::vector<Region>& part_regions, std::uint32_t np) {
+                for (std::uint32_t p = 1; p <= np; ++p) {
+                    const double pv = part_regions[p].m.n * vv;
+                    const bool cut = g.border;  // parts of a border region may be partial beads
+                    if ((!cut && pv < 0.3 * vref) || pv < 0.1 * vref || (!cut && part_regions[p].m.aspect() > opt.max_aspect) ||
+                        pv > opt.under_volume_ratio * vref * 1.3)
+                        return false;
+                }
+                return true;
+            };
             bool done = false;
             for (double f : {0.5, 0.25, 0.125}) {
                 WatershedOptions wo;
@@ -281,54 +373,56 @@ SphereFitResult fit_spheres(LabelVolume& labels, const Volume<float>& dist, cons
                 const auto ws = watershed(crop, wo);
                 if (ws.count < 2) continue;
                 const auto part_regions = collect(ws.labels, crop, ws.count);
-                bool ok = true;
-                for (std::uint32_t p = 1; p <= ws.count && ok; ++p) {
-                    const double pv = part_regions[p].m.n * vv;
-                    const bool cut = g.border;  // parts of a border region may be partial beads
-                    if ((!cut && pv < 0.3 * vref) || pv < 0.1 * vref || (!cut && part_regions[p].m.aspect() > opt.max_aspect) ||
-                        pv > opt.under_volume_ratio * vref * 1.3)
-                        ok = false;
-                }
-                if (!ok) continue;
-                // Accept: part 1 keeps label l, the others get new labels.
-                std::vector<std::uint32_t> lab(ws.count + 1, 0);
-                lab[1] = l;
-                for (std::uint32_t p = 2; p <= ws.count; ++p) lab[p] = ++next_label;
-                for (std::size_t k = 0; k < cd.nz; ++k)
-                    for (std::size_t j = 0; j < cd.ny; ++j)
-                        for (std::size_t i = 0; i < cd.nx; ++i) {
-                            const std::uint32_t p = ws.labels(i, j, k);
-                            if (p) labels(lo[0] + i, lo[1] + j, lo[2] + k) = lab[p];
-                        }
-                for (std::uint32_t p = 1; p <= ws.count; ++p) {
-                    Region pr = part_regions[p];
-                    // Part moments are in crop coordinates: shift to the image.
-                    Moments m;
-                    const double ox = lo[0] * s.x, oy = lo[1] * s.y, oz = lo[2] * s.z;
-                    const Moments& q = pr.m;
-                    m.n = q.n;
-                    m.sx = q.sx + ox * q.n, m.sy = q.sy + oy * q.n, m.sz = q.sz + oz * q.n;
-                    m.sxx = q.sxx + 2 * ox * q.sx + ox * ox * q.n;
-                    m.syy = q.syy + 2 * oy * q.sy + oy * oy * q.n;
-                    m.szz = q.szz + 2 * oz * q.sz + oz * oz * q.n;
-                    m.sxy = q.sxy + ox * q.sy + oy * q.sx + ox * oy * q.n;
-                    m.sxz = q.sxz + ox * q.sz + oz * q.sx + ox * oz * q.n;
-                    m.syz = q.syz + oy * q.sz + oz * q.sy + oy * oz * q.n;
-                    pr.m = m;
-                    pr.max_at = {pr.max_at[0] + ox, pr.max_at[1] + oy, pr.max_at[2] + oz};
-                    for (int a = 0; a < 3; ++a) pr.lo[a] += lo[a], pr.hi[a] += lo[a];
-                    // Parts cut by the image border stay flagged.
-                    const bool pb = pr.lo[0] == 0 || pr.lo[1] == 0 || pr.lo[2] == 0 || pr.hi[0] + 1 == d.nx ||
-                                    pr.hi[1] + 1 == d.ny || pr.hi[2] + 1 == d.nz;
-                    pr.border = pb;
-                    const Out out{p == 1 ? l : lab[p], pb ? BeadStatus::Flagged : BeadStatus::Split, pb ? "border" : ""};
-                    if (p == 1) final_reg[l] = pr;
-                    else extra.push_back(pr);
-                    outs.push_back(out);
-                }
+                if (!plausible(part_regions, ws.count)) continue;
+                accept(ws.labels, ws.count, part_regions);
                 ++res.report.split;
                 done = true;
                 break;
+            }
+            if (!done) {
+                // Beads pressed together (or against the wall) with a neck too
+                // shallow for any h: their inscribed spheres. Greedily, the
+                // largest local maximum of the distance map (over the whole
+                // image, so a piece of a neighbour cut into this region, whose
+                // distance rises into the neighbour, gives none) that lies
+                // outside the spheres taken so far; voxels then go to the
+                // sphere of the least power distance |x - c| - r, within
+                // 0.35 r + 1 voxel of its surface (farther ones, a piece of a
+                // neighbour, leave the region).
+                const auto pieces = inscribed_spheres(crop, dist, lo, 0.6 * r_eq(vref));
+                if (pieces.size() >= 1) {
+                    LabelVolume pl(cd, s, 0u);
+                    const double vx = std::min({s.x, s.y, s.z});
+                    for (std::size_t k = 0; k < cd.nz; ++k)
+                        for (std::size_t j = 0; j < cd.ny; ++j)
+                            for (std::size_t i = 0; i < cd.nx; ++i) {
+                                if (!(crop(i, j, k) > 0)) continue;
+                                const double x = (i + 0.5) * s.x, y = (j + 0.5) * s.y, z = (k + 0.5) * s.z;
+                                double best = 1e300;
+                                std::uint32_t bp = 0;
+                                for (std::size_t q = 0; q < pieces.size(); ++q) {
+                                    const auto& c = pieces[q];
+                                    const double pd = std::hypot(x - c[0], y - c[1], z - c[2]) - c[3];
+                                    if (pd < best) best = pd, bp = static_cast<std::uint32_t>(q + 1);
+                                }
+                                if (best <= 0.35 * pieces[bp - 1][3] + vx) pl(i, j, k) = bp;
+                            }
+                    const auto np = static_cast<std::uint32_t>(pieces.size());
+                    const auto part_regions = collect(pl, crop, np);
+                    bool nonempty = true;
+                    for (std::uint32_t p = 1; p <= np; ++p) nonempty = nonempty && part_regions[p].m.n > 0;
+                    // ... and the parts hold on average at least 0.7 of a
+                    // bead (a rod or a slab has inscribed spheres all along).
+                    double assigned = 0;
+                    for (std::uint32_t p = 1; p <= np; ++p) assigned += part_regions[p].m.n * vv;
+                    if (nonempty && assigned >= 0.7 * vref * np && plausible(part_regions, np) &&
+                        (np >= 2 || part_regions[1].m.n * vv <= opt.under_volume_ratio * vref)) {
+                        accept(pl, np, part_regions);
+                        if (np >= 2) ++res.report.split;
+                        else ++res.report.trimmed;
+                        done = true;
+                    }
+                }
             }
             if (done) continue;
         }
@@ -389,6 +483,45 @@ SphereFitResult fit_spheres(LabelVolume& labels, const Volume<float>& dist, cons
     res.report.beads = res.beads.size();
     progress.report(1.0);
     return res;
+}
+
+std::size_t drop_overlapping_beads(BeadList& beads, double max_overlap) {
+    std::vector<std::size_t> order(beads.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return beads[a].centre_um[2] != beads[b].centre_um[2] ? beads[a].centre_um[2] < beads[b].centre_um[2] : a < b;
+    });
+    double rmax = 0;
+    for (const Bead& b : beads) rmax = std::max(rmax, b.radius_um);
+    // Pairs first, then drops (the smaller of each pair; ties: the later one),
+    // so the result does not depend on the scan order.
+    std::vector<uint8_t> drop(beads.size(), 0);
+    for (std::size_t x = 0; x < order.size(); ++x) {
+        const Bead& A = beads[order[x]];
+        for (std::size_t y = x + 1; y < order.size(); ++y) {
+            const Bead& B = beads[order[y]];
+            if (B.centre_um[2] - A.centre_um[2] > A.radius_um + rmax) break;
+            const double d = std::hypot(A.centre_um[0] - B.centre_um[0], A.centre_um[1] - B.centre_um[1],
+                                        A.centre_um[2] - B.centre_um[2]);
+            const std::size_t a = order[x], b = order[y];
+            // The flagged one of the pair goes (a bad cut, a fragment, a fit
+            // that failed), else the smaller; a flagged fit at half the
+            // overlap two unflagged ones need (beads pressed over a wide
+            // contact overlap by up to ~0.4 of the radius at the detection scale).
+            const bool fa = A.status == BeadStatus::Flagged, fb = B.status == BeadStatus::Flagged;
+            const bool drop_a = fa != fb ? fa : (A.radius_um < B.radius_um || (A.radius_um == B.radius_um && a > b));
+            const double limit = (drop_a ? fa : fb) ? max_overlap : 2 * max_overlap;
+            if (A.radius_um + B.radius_um - d <= limit * std::min(A.radius_um, B.radius_um)) continue;
+            drop[drop_a ? a : b] = 1;
+        }
+    }
+    BeadList kept;
+    kept.reserve(beads.size());
+    for (std::size_t b = 0; b < beads.size(); ++b)
+        if (!drop[b]) kept.push_back(beads[b]);
+    const std::size_t n = beads.size() - kept.size();
+    beads = std::move(kept);
+    return n;
 }
 
 }  // namespace tomodem

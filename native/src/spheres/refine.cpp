@@ -98,28 +98,30 @@ void solve_levels(const std::vector<Sample>& S, Fit& p, bool fringe) {
 }
 
 // Robust Levenberg-Marquardt on (cx, cy, cz, R, s, f, b_in, b_out).
+// One model evaluation per sample for the Jacobian and one per trial step:
+// the residuals of an accepted trial are kept, so the Huber weights and the
+// cost of the next iteration need no further pass over the samples.
 Fit levenberg_marquardt(const std::vector<Sample>& S, Fit p, bool fringe, int max_iter) {
     const int np = 8;
-    std::vector<double> res(S.size()), w(S.size(), 1.0);
-    auto residuals = [&](const Fit& f) {
+    std::vector<double> res(S.size()), trial(S.size()), w(S.size(), 1.0), a(S.size());
+    auto residuals_into = [&](const Fit& f, std::vector<double>& out) {
+        for (std::size_t t = 0; t < S.size(); ++t) out[t] = S[t].v - model(S[t], f);
+    };
+    auto weighted_cost = [&](const std::vector<double>& r) {
         double ss = 0;
-        for (std::size_t t = 0; t < S.size(); ++t) {
-            res[t] = S[t].v - model(S[t], f);
-            ss += w[t] * res[t] * res[t];
-        }
+        for (std::size_t t = 0; t < r.size(); ++t) ss += w[t] * r[t] * r[t];
         return ss;
     };
     auto update_weights = [&]() {
-        std::vector<double> a(res.size());
         for (std::size_t t = 0; t < res.size(); ++t) a[t] = std::abs(res[t]);
         std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
         const double scale = std::max(1e-9, 1.4826 * a[a.size() / 2]);
         const double k = 2.0 * scale;  // Huber
         for (std::size_t t = 0; t < res.size(); ++t) w[t] = std::abs(res[t]) <= k ? 1.0 : k / std::abs(res[t]);
     };
-    residuals(p);
+    residuals_into(p, res);
     update_weights();
-    double cost = residuals(p);
+    double cost = weighted_cost(res);
     double lambda = 1e-3;
     for (int it = 0; it < max_iter; ++it) {
         Eigen::Matrix<double, 8, 8> H = Eigen::Matrix<double, 8, 8>::Zero();
@@ -129,8 +131,8 @@ Fit levenberg_marquardt(const std::vector<Sample>& S, Fit p, bool fringe, int ma
             const Sample& q = S[t];
             Ball b;
             double rho;
-            const double m = model(q, p, &b, &rho);
-            const double r = q.v - m;
+            model(q, p, &b, &rho);
+            const double r = res[t];
             const double dm_drho = A * b.drho + p.f * b.dF_drho;
             const double e[3] = {(q.x - p.c[0]) / rho, (q.y - p.c[1]) / rho, (q.z - p.c[2]) / rho};
             const double U = b.P + q.PN;
@@ -142,10 +144,10 @@ Fit levenberg_marquardt(const std::vector<Sample>& S, Fit p, bool fringe, int ma
         }
         H = H.selfadjointView<Eigen::Lower>();
         if (!fringe) H(5, 5) = 1.0, g(5) = 0.0;
-        bool improved = false;
+        bool improved = false, converged = false;
         for (int tries = 0; tries < 8 && !improved; ++tries) {
             Eigen::Matrix<double, 8, 8> Hd = H;
-            for (int a = 0; a < np; ++a) Hd(a, a) += lambda * std::max(H(a, a), 1e-12);
+            for (int c = 0; c < np; ++c) Hd(c, c) += lambda * std::max(H(c, c), 1e-12);
             const Eigen::Matrix<double, 8, 1> dlt = Hd.ldlt().solve(g);
             if (!dlt.allFinite()) return p;
             Fit n = p;
@@ -159,22 +161,22 @@ Fit levenberg_marquardt(const std::vector<Sample>& S, Fit p, bool fringe, int ma
                 lambda *= 4;
                 continue;
             }
-            const double nc = residuals(n);
+            residuals_into(n, trial);
+            const double nc = weighted_cost(trial);
             if (nc < cost) {
                 const double step = std::sqrt(dlt(0) * dlt(0) + dlt(1) * dlt(1) + dlt(2) * dlt(2) + dlt(3) * dlt(3));
                 p = n;
-                cost = nc;
+                res.swap(trial);
                 lambda = std::max(1e-7, lambda / 3);
                 improved = true;
-                if (step < 1e-4 * p.R) it = max_iter;  // converged (1e-4 of the radius)
+                converged = step < 1e-4 * p.R;  // 1e-4 of the radius
             } else {
                 lambda *= 4;
             }
         }
-        if (!improved) break;
-        residuals(p);
+        if (!improved || converged) break;
         update_weights();
-        cost = residuals(p);
+        cost = weighted_cost(res);
     }
     double ss = 0;
     for (double r : res) ss += r * r;
@@ -267,9 +269,12 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
     const RefineOptions& o = *job.opt;
     const double w0 = o.shell_um > 0 ? o.shell_um : 3.0 * job.voxel + 1.5 * std::max(job.voxel, o.detection_voxel_um);
     const double margin = o.wall_margin_um >= 0 ? o.wall_margin_um : 3.0 * job.voxel;
+    // A start that is already a fit (a later round: only the neighbours'
+    // model changed) needs no wide first shell and may stop after one pass.
+    const bool refit = start.ok;
     Fit p = start;
     p.ok = false;
-    double w = std::max(w0, 2.5 * p.s);
+    double w = refit ? std::max(3.0 * job.voxel, 3.5 * p.s) : std::max(w0, 2.5 * p.s);
     // Shells re-centred on the last fit until it stops moving (a bad cut at
     // the detection scale can start the fit a voxel or more off).
     for (int pass = 0; pass < 4; ++pass) {
@@ -283,7 +288,7 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
                                        (p.c[1] - before.c[1]) * (p.c[1] - before.c[1]) +
                                        (p.c[2] - before.c[2]) * (p.c[2] - before.c[2])) +
                              std::abs(p.R - before.R);
-        if (pass >= 1 && moved < 0.05 * job.voxel) break;
+        if ((pass >= 1 || refit) && moved < 0.05 * job.voxel) break;
     }
     // Plausibility: the edge must be glass over air and the fit near the start.
     const double shift = std::sqrt((p.c[0] - start.c[0]) * (p.c[0] - start.c[0]) +

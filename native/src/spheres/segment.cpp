@@ -69,10 +69,18 @@ Spacing spacing_from(const std::optional<std::array<double, 3>>& v) {
     return Spacing{a[0], a[1], a[2]};
 }
 
-int auto_downsample(const Dims& d) {
+int auto_downsample(const Dims& d, double max_voxels) {
     int k = 1;
-    while (double(d.count()) / (double(k) * k * k) > 100e6 && k < 16) k *= 2;
+    while (double(d.count()) / (double(k) * k * k) > max_voxels && k < 16) k *= 2;
     return k;
+}
+
+// Detection at 1/K holds the gray copy, the binary, the distance map and the
+// labels of the detection grid (about 13 bytes a voxel); at K = 1 the gray
+// image stays for the refinement as well.
+std::uint64_t detection_bytes(const Dims& d, int K) {
+    const std::uint64_t v = std::uint64_t((d.nx + K - 1) / K) * ((d.ny + K - 1) / K) * ((d.nz + K - 1) / K);
+    return v * 13;
 }
 
 SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& progress) {
@@ -91,21 +99,56 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
     if (opt.downsample < 0 || opt.downsample > 16) {
         throw InvalidInput("--downsample: must be 1..16 (0: automatic), got " + std::to_string(opt.downsample));
     }
-    rep.downsample = opt.downsample > 0 ? opt.downsample : auto_downsample(d);
-    const int K = rep.downsample;
+    rep.downsample = opt.downsample > 0 ? opt.downsample : auto_downsample(d, opt.auto_max_voxels);
+    int K = rep.downsample;
     StageClock clock(rep);
 
-    Volume<float> gray = src.detection_volume(K);
-    rep.detection_dims = gray.dims();
-    if (gray.nx() < 3 || gray.ny() < 3 || gray.nz() < 3) {
-        throw InvalidInput("--downsample " + std::to_string(K) + " leaves fewer than 3 voxels along an axis");
+    Volume<float> gray;
+    PreprocessResult pre;
+    auto read_and_preprocess = [&](int k) {
+        gray = Volume<float>();
+        pre = PreprocessResult();
+        gray = src.detection_volume(k);
+        rep.detection_dims = gray.dims();
+        if (gray.nx() < 3 || gray.ny() < 3 || gray.nz() < 3) {
+            throw InvalidInput("--downsample " + std::to_string(k) + " leaves fewer than 3 voxels along an axis");
+        }
+        clock.done(k > 1 ? "read_downsample" : "read");
+        progress.report(0.05);
+        pre = preprocess(gray, opt.preprocess, progress.sub(0.05, 0.3, "preprocess"));
+        rep.preprocess = pre.report;
+        clock.done("preprocess");
+    };
+    read_and_preprocess(K);
+    const double full_vox = std::min({src.spacing.x, src.spacing.y, src.spacing.z});
+    auto radius_vox_at = [&](int k) { return pre.report.bead_radius_um / (full_vox * k); };
+    // Detection loses beads below about 8 voxels of radius (medium at 1/2
+    // scale, 5 voxels: 90 % found, against 99 % at 10 voxels): the automatic
+    // scale goes finer, as far as the memory allows, and a coarse scale that
+    // stays is reported as a warning.
+    if (opt.downsample == 0 && K > 1 && pre.report.glass_voxels > 0 && radius_vox_at(K) < opt.min_detection_radius_vox) {
+        int k = K;
+        const std::uint64_t avail = available_memory_bytes();
+        while (k > 1 && radius_vox_at(k) < opt.min_detection_radius_vox && detection_bytes(d, k / 2) <= avail) k /= 2;
+        if (k != K) {
+            std::ostringstream n;
+            n.precision(3);
+            n << "automatic downsample " << K << " -> " << k << ": bead radius " << radius_vox_at(K) << " voxels at 1/" << K
+              << " scale is below " << opt.min_detection_radius_vox << " voxels";
+            rep.notes.push_back(n.str());
+            K = rep.downsample = k;
+            read_and_preprocess(K);
+        }
     }
-    clock.done(K > 1 ? "read_downsample" : "read");
-    progress.report(0.05);
-
-    PreprocessResult pre = preprocess(gray, opt.preprocess, progress.sub(0.05, 0.3, "preprocess"));
-    rep.preprocess = pre.report;
-    clock.done("preprocess");
+    rep.detection_radius_vox = radius_vox_at(K);
+    if (pre.report.glass_voxels > 0 && rep.detection_radius_vox < opt.min_detection_radius_vox) {
+        std::ostringstream w;
+        w.precision(3);
+        w << "bead radius " << rep.detection_radius_vox << " voxels at the detection scale (1/" << K << ") is below "
+          << opt.min_detection_radius_vox << " voxels: expect missed and fused beads (about 90 % found at 5 voxels)";
+        if (K > 1) w << "; --downsample " << std::max(1, K / 2) << " detects at a finer scale";
+        rep.warnings.push_back(w.str());
+    }
     // The K = 1 gray image stays for the refinement; a downsampled one is no longer needed.
     if (K > 1 || !opt.refine) gray = Volume<float>();
 
@@ -169,6 +212,15 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
         rep.refine = src.refine(res.beads, ro, gray.size() ? &gray : nullptr, progress.sub(0.65, 1.0, "refine"));
         rep.refined = true;
         clock.done("refine");
+    }
+    // Bead ids are still the fit's labels here (1..n).
+    const std::size_t fitted = res.beads.size();
+    rep.overlap_dropped = drop_overlapping_beads(res.beads, opt.max_overlap);
+    if (rep.overlap_dropped && res.labels.size()) {
+        std::vector<std::uint32_t> to(fitted + 1, 0);
+        for (std::size_t b = 0; b < res.beads.size(); ++b)
+            if (res.beads[b].id >= 1 && std::size_t(res.beads[b].id) <= fitted) to[res.beads[b].id] = std::uint32_t(b + 1);
+        for (auto& v : res.labels.values()) v = v <= fitted ? to[v] : 0;
     }
     for (std::size_t b = 0; b < res.beads.size(); ++b) res.beads[b].id = static_cast<std::int64_t>(b + 1);
     rep.beads = res.beads.size();
@@ -348,7 +400,7 @@ nlohmann::json to_json(const PreprocessReport& r) {
 
 nlohmann::json to_json(const SphereFitReport& r) {
     return {{"regions", r.regions},           {"beads", r.beads},
-            {"merged", r.merged},             {"split", r.split},
+            {"merged", r.merged},             {"split", r.split},             {"trimmed", r.trimmed},
             {"flagged", r.flagged},           {"dropped", r.dropped},
             {"flagged_border", r.border},     {"flagged_under_segmented", r.under_segmented},
             {"flagged_bad_cut", r.bad_cut},   {"flagged_aspherical", r.aspherical},
@@ -377,6 +429,7 @@ nlohmann::json to_json(const SegmentReport& r) {
     j["watershed"] = {{"regions", r.watershed_regions}, {"maxima", r.watershed_maxima}};
     j["counts"] = to_json(r.fit);
     j["counts"]["found"] = r.beads;
+    j["counts"]["dropped_overlapping"] = r.overlap_dropped;
     j["refined"] = r.refined;
     if (r.refined) j["refine"] = to_json(r.refine);
     json st = json::array();
@@ -384,7 +437,9 @@ nlohmann::json to_json(const SegmentReport& r) {
     j["stages"] = st;
     j["wall_s"] = r.wall_s;
     j["peak_rss_mb"] = r.peak_rss_mb;
+    j["detection_radius_vox"] = r.detection_radius_vox;
     j["notes"] = r.notes;
+    j["warnings"] = r.warnings;
     return j;
 }
 

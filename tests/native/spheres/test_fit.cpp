@@ -136,3 +136,94 @@ TEST(Refine, RejectsBadBeads) {
 
 }  // namespace
 }  // namespace tomodem
+
+namespace tomodem {
+namespace {
+
+// Two beads pressed together and against a wall (both cut flat by it) whose
+// neck is too shallow for any re-flooding h: split by their inscribed spheres.
+TEST(FitSpheres, SplitsAPairPressedAgainstTheWallByInscribedSpheres) {
+    const Dims d{44, 28, 28};
+    auto L = ball_labels(d, 15, 14, 14, 9, 1);
+    const auto R = ball_labels(d, 28, 14, 14, 9, 1);  // 13 apart: pressed 5 voxels into each other
+    for (std::size_t p = 0; p < L.size(); ++p) L.data()[p] |= R.data()[p];
+    for (std::size_t k = 0; k < d.nz; ++k)  // the wall: nothing at y >= 19
+        for (std::size_t j = 19; j < d.ny; ++j)
+            for (std::size_t i = 0; i < d.nx; ++i) L(i, j, k) = 0;
+    const auto dist = distance_of(L);
+    SphereFitOptions o;
+    o.h_um = 40;  // re-flooding with h/2, h/4, h/8 cannot split this neck
+    o.reference_volume_um3 = 4.0 / 3.0 * std::numbers::pi * 729;
+    const auto r = fit_spheres(L, dist, o);
+    ASSERT_EQ(r.beads.size(), 2u);
+    EXPECT_EQ(r.report.split, 1u);
+    const auto& a = r.beads[0].centre_um[0] < r.beads[1].centre_um[0] ? r.beads[0] : r.beads[1];
+    const auto& b = r.beads[0].centre_um[0] < r.beads[1].centre_um[0] ? r.beads[1] : r.beads[0];
+    EXPECT_EQ(a.status, BeadStatus::Split);
+    EXPECT_EQ(b.status, BeadStatus::Split);
+    EXPECT_NEAR(a.centre_um[0], 15.0, 1.0);
+    EXPECT_NEAR(b.centre_um[0], 28.0, 1.0);
+    EXPECT_NEAR(a.radius_um, b.radius_um, 0.5);  // symmetric pair, symmetric cut
+}
+
+// A region holding one bead and a piece of its neighbour (whose distance map
+// rises into the neighbour, so it has no inscribed sphere of its own): cut
+// back towards the bead's inscribed sphere; the centroid moves to the bead.
+TEST(FitSpheres, TrimsANeighboursPieceOffARegion) {
+    const Dims d{50, 28, 28};
+    auto L = ball_labels(d, 16, 14, 14, 9, 1);
+    const auto B = ball_labels(d, 33.5, 14, 14, 9, 2);
+    for (std::size_t p = 0; p < L.size(); ++p)
+        if (B.data()[p] && !L.data()[p]) L.data()[p] = 2;
+    for (std::size_t k = 0; k < d.nz; ++k)  // the bad cut: B's voxels up to x = 31.5 went to region 1
+        for (std::size_t j = 0; j < d.ny; ++j)
+            for (std::size_t i = 0; i < 31; ++i)
+                if (L(i, j, k) == 2) L(i, j, k) = 1;
+    const auto dist = distance_of(L);
+    SphereFitOptions o;
+    o.h_um = 40;
+    o.under_volume_ratio = 1.2;  // region 1 holds ~1.35 beads
+    o.reference_volume_um3 = 4.0 / 3.0 * std::numbers::pi * 729;
+    const auto before = region_statistics(L, dist);
+    ASSERT_EQ(before.size(), 2u);
+    const double untrimmed_error = std::abs(before[0].centroid_um[0] - 16.0);
+    const auto r = fit_spheres(L, dist, o);
+    EXPECT_EQ(r.report.trimmed, 1u);
+    const Bead* a = nullptr;
+    for (const Bead& b : r.beads)
+        if (std::abs(b.centre_um[0] - 16) < 5) a = &b;
+    ASSERT_NE(a, nullptr);
+    EXPECT_GT(untrimmed_error, 2.5);
+    EXPECT_LT(std::abs(a->centre_um[0] - 16.0), 0.6 * untrimmed_error);
+}
+
+}  // namespace
+}  // namespace tomodem
+
+namespace tomodem {
+namespace {
+
+TEST(DropOverlappingBeads, RemovesTheSmallerOfAnInterpenetratingPairOnly) {
+    BeadList b;
+    b.push_back(Bead{1, {0, 0, 0}, 10.0});
+    b.push_back(Bead{2, {12, 0, 0}, 7.0});   // overlaps bead 1 by 5 > 0.25 x 7: a flagged fragment
+    b.back().status = BeadStatus::Flagged;
+    b.push_back(Bead{5, {0, 0, 40}, 10.0});
+    b.push_back(Bead{6, {0, 0, 53}, 7.0});   // overlaps by 4 = 0.57 x 7, unflagged: only beyond 0.5
+    b.push_back(Bead{7, {0, 0, 26}, 7.0});   // overlaps bead 5 by 3 = 0.43 x 7, unflagged: pressed, stays
+    b.push_back(Bead{3, {0, 19.5, 0}, 10.0});  // overlaps bead 1 by 0.5: touching neighbours stay
+    b.push_back(Bead{4, {40, 0, 0}, 9.0});
+    EXPECT_EQ(drop_overlapping_beads(b, 0.25), 2u);
+    ASSERT_EQ(b.size(), 5u);
+    // Order kept: 1, (2), 5, (6), 7, 3, 4.
+    EXPECT_EQ(b[0].id, 1);
+    EXPECT_EQ(b[1].id, 5);
+    EXPECT_EQ(b[2].id, 7);
+    EXPECT_EQ(b[3].id, 3);
+    EXPECT_EQ(b[4].id, 4);
+    BeadList none;
+    EXPECT_EQ(drop_overlapping_beads(none), 0u);
+}
+
+}  // namespace
+}  // namespace tomodem

@@ -279,3 +279,88 @@ TEST(Segment, ReportHoldsCountsEstimatesAndStages) {
 
 }  // namespace
 }  // namespace tomodem
+
+namespace tomodem {
+namespace {
+
+// Detection loses beads below ~8 voxels of radius (medium at 1/2 scale:
+// 90 % found): an explicit coarse scale is kept but warned about.
+TEST(Segment, WarnsWhenBeadsAreSmallAtTheDetectionScale) {
+    SynthOptions o;
+    o.nx = o.ny = o.nz = 48;
+    o.fringe = 18;
+    const auto g = render(lattice(10, 0.3, 48, 9), o);
+    SegmentOptions so;
+    so.downsample = 2;  // R 5 voxels at detection
+    const auto r = segment_volume(g, so);
+    EXPECT_EQ(r.report.downsample, 2);
+    EXPECT_NEAR(r.report.detection_radius_vox, 5.0, 1.0);
+    ASSERT_EQ(r.report.warnings.size(), 1u);
+    EXPECT_NE(r.report.warnings[0].find("below 8 voxels"), std::string::npos) << r.report.warnings[0];
+    EXPECT_EQ(to_json(r.report)["warnings"].size(), 1u);
+    so.downsample = 1;  // R 10 voxels: no warning
+    const auto full = segment_volume(g, so);
+    EXPECT_TRUE(full.report.warnings.empty());
+    EXPECT_NEAR(full.report.detection_radius_vox, 10.0, 1.0);
+}
+
+// The automatic scale (here forced coarse by a tiny voxel budget) goes finer
+// again when it would leave beads under 8 voxels and memory allows.
+TEST(Segment, AutomaticDownsampleKeepsBeadsAtLeastEightVoxels) {
+    SynthOptions o;
+    o.nx = o.ny = o.nz = 48;
+    o.fringe = 18;
+    const auto truth = lattice(10, 0.3, 48, 9);
+    const auto g = render(truth, o);
+    SegmentOptions so;
+    so.auto_max_voxels = 20000;  // 48^3 / 8 = 13824: the voxel rule alone picks K = 2 (R 5)
+    const auto r = segment_volume(g, so);
+    EXPECT_EQ(r.report.downsample, 1);
+    EXPECT_TRUE(r.report.warnings.empty());
+    ASSERT_FALSE(r.report.notes.empty());
+    EXPECT_NE(r.report.notes[0].find("automatic downsample 2 -> 1"), std::string::npos) << r.report.notes[0];
+    const Match m = match(truth, r.beads);
+    EXPECT_EQ(m.found, 8);
+    EXPECT_EQ(m.extra, 0);
+}
+
+}  // namespace
+}  // namespace tomodem
+
+namespace tomodem {
+namespace {
+
+// A bright splash (a blob brighter than half way to the wall) lying on a bead
+// inside the container: only bright regions connected to the wall, plate or
+// tube are excluded, so the bead stays (with the margin the splash's exclusion
+// used to delete whole beads of the phantoms).
+TEST(Segment, BrightSplashOnABeadDoesNotDeleteTheBead) {
+    SynthOptions o;
+    o.nx = o.ny = 72;
+    o.nz = 40;
+    o.wall_r = 30;
+    o.wall_thickness = 5;
+    o.fringe = 18;
+    const std::vector<SynthBead> truth{{30, 36, 20, 9.5}, {46, 38, 20, 9}};
+    auto g = render(truth, o);
+    // Splash: Gaussian blob of +70 gray, sigma 3 voxels, at the first bead's centre.
+    for (std::size_t k = 0; k < o.nz; ++k)
+        for (std::size_t j = 0; j < o.ny; ++j)
+            for (std::size_t i = 0; i < o.nx; ++i) {
+                const double q = std::pow(i + 0.5 - 31, 2) + std::pow(j + 0.5 - 36, 2) + std::pow(k + 0.5 - 20, 2);
+                g(i, j, k) += static_cast<float>(70.0 * std::exp(-0.5 * q / 9.0));
+            }
+    SegmentOptions so;
+    so.keep_stages = true;
+    const auto r = segment_volume(g, so);
+    ASSERT_TRUE(r.report.preprocess.wall.found);
+    EXPECT_GT(r.report.preprocess.bright_level, 0.0);
+    EXPECT_EQ(r.binary(31, 36, 20), 255);  // the splash is glass, not excluded
+    const Match m = match(truth, r.beads);
+    EXPECT_EQ(m.found, 2);
+    EXPECT_EQ(m.extra, 0);
+    EXPECT_LT(m.max_c, 0.6);
+}
+
+}  // namespace
+}  // namespace tomodem
