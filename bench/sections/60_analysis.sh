@@ -2,7 +2,11 @@
 # Analysis: `tomodem compare` of two ~2000-bead lists (truth of 3b_1 against a
 # type III perturbation of itself, eps 30 um, different ids order kept) by
 # position, against SciPy's linear_sum_assignment on the same lists; and the
-# timing of a reduced sensitivity sweep.
+# sweep-time target of issue 7: a sensitivity sweep of the S4_5 scene (1105
+# beads, 0.07 + 0.23 s) beside one plain `tomodem simulate` of the same scene
+# (the peer: the same simulation outside the sweep). --quick: types I and III
+# at eps 50 um, 1 replicate (2 runs + the unperturbed reference); full: the
+# whole 114-run sweep (types I-III, eps 10:100:5, 2 replicates).
 set -euo pipefail
 source "$ROOT/bench/lib.sh"
 T="$BUILD/bin/tomodem"
@@ -45,21 +49,31 @@ printf '| SciPy cdist + linear_sum_assignment (in Python, median of 3) | %.3f | 
 echo
 echo "Time ratio TomoDEM CLI / SciPy: $(ratio "$(cat "$WORK/cmp.wall")" "$peer_s") (the CLI figure includes process start-up, both CSV reads and the JSON write)."
 echo
-# reduced sensitivity sweep on the tiny phantom's scene, short phases
-t=$(phantom_cached tiny tiny)
-"$T" scene "$t/truth.csv" "$t/container.json" --preset S4_5 --out "$WORK/sens_scene.json" >/dev/null
-/usr/bin/python3 - "$WORK/sens_scene.json" "$QUICK" <<'PY'
-import json, sys
-p, quick = sys.argv[1], sys.argv[2] == "1"
-s = json.load(open(p))
-s["phases"][0]["duration_s"], s["phases"][1]["duration_s"] = (0.05, 0.05) if quick else (0.07, 0.23)
-s["beads_csv"] = s["beads_csv"]
-json.dump(s, open(p, "w"), indent=1)
-PY
-# the scene refers to the beads by a path relative to itself: keep it reachable
-cp "$t/truth.csv" "$WORK/$(json_get "$WORK/sens_scene.json" beads_csv)" 2>/dev/null || true
-eps=$( ((QUICK)) && echo "10,40,70" || echo "10:100:30" )
-rm -rf "$WORK/sens"
-measure "$WORK/sens" "$T" sensitivity "$WORK/sens_scene.json" --type I,III --eps-um "$eps" --replicates 1 --workers 2 --out "$WORK/sens"
+# the sweep-time target: S4_5 on the 4_5 phantom's truth (cached by section 50)
+d45=$(phantom_cached 4_5 4_5_v50 --voxel-um 50)
+"$T" scene "$d45/truth.csv" "$d45/container.json" --preset S4_5 --out "$WORK/sens_scene.json" >/dev/null
+nb=$(($(wc -l <"$d45/truth.csv") - 1))
+if ((QUICK)); then types=I,III; eps=50; reps_=1; else types=I,II,III; eps=10:100:5; reps_=2; fi
+cpu_of() { awk -F': ' '/User time|System time/ {s += $2} END {printf "%.1f\n", s}' "$1.time"; }
+rm -rf "$WORK/sens_plain" "$WORK/sens"
+measure "$WORK/sens_plain" "$T" simulate "$WORK/sens_scene.json" --out "$WORK/sens_plain" --threads 1 --energy-every-s 1
+measure "$WORK/sens" "$T" sensitivity "$WORK/sens_scene.json" --type "$types" --eps-um "$eps" --replicates "$reps_" --workers 2 --out "$WORK/sens"
 runs=$(($(wc -l <"$WORK/sens/runs.csv") - 1))
-echo "Reduced sensitivity sweep (tiny phantom, $(($(wc -l <"$t/truth.csv") - 1)) beads, S4_5 law, phases $( ((QUICK)) && echo '0.05 + 0.05 s' || echo '0.07 + 0.23 s'), types I and III, eps $eps µm, 1 replicate, 2 workers): $runs runs in $(cat "$WORK/sens.wall") s wall, peak RSS $(cat "$WORK/sens.rss") MB."
+sims=$((runs + 1))  # the runs and the unperturbed reference
+w1=$(cat "$WORK/sens_plain.wall"); ws=$(cat "$WORK/sens.wall")
+c1=$(cpu_of "$WORK/sens_plain"); cs=$(cpu_of "$WORK/sens")
+echo "### Sensitivity sweep time (issue 7 target: 114 runs of a ~1000-bead scene under 15 min on 2 cores)"
+echo
+echo "Scene S4_5 on the 4_5 phantom's truth ($nb beads, dt 10 µs, 0.07 s closed + 0.23 s open), types $types, eps $eps µm, $reps_ replicate(s), \`--workers 2\`: $runs runs + the unperturbed reference = $sims simulations. Peer: one \`tomodem simulate --threads 1\` of the same scene, run just before in this section. Load average now: $(cut -d' ' -f1-3 /proc/loadavg)."
+echo
+echo "| run | simulations | wall (s) | CPU user+sys (s) | wall per simulation (s) | peak RSS (MB) |"
+echo "|---|---|---|---|---|---|"
+printf '| tomodem simulate (peer) | 1 | %s | %s | %s | %s |\n' "$w1" "$c1" "$w1" "$(cat "$WORK/sens_plain.rss")"
+printf '| tomodem sensitivity --workers 2 | %s | %s | %s | %s | %s |\n' "$sims" "$ws" "$cs" "$(awk -v a="$ws" -v n="$sims" 'BEGIN {printf "%.1f", a / n}')" "$(cat "$WORK/sens.rss")"
+echo
+echo "Sweep wall / ($sims x peer wall): $(ratio "$ws" "$(awk -v a="$w1" -v n="$sims" 'BEGIN {print a * n}')") (0.5 would be two workers on two free cores)."
+if ((QUICK)); then
+  echo "Projected full sweep (115 simulations) at this sweep's wall per simulation: $(awk -v a="$ws" -v n="$sims" 'BEGIN {printf "%.1f", a / n * 115 / 60}') min; on two free cores (CPU per simulation / 2): $(awk -v c="$cs" -v n="$sims" 'BEGIN {printf "%.1f", c / n * 115 / 2 / 60}') min."
+else
+  echo "The full sweep took $(awk -v a="$ws" 'BEGIN {printf "%.1f", a / 60}') min wall ($(awk -v c="$cs" 'BEGIN {printf "%.1f", c / 60}') CPU min; on two free cores CPU / 2 = $(awk -v c="$cs" 'BEGIN {printf "%.1f", c / 2 / 60}') min)."
+fi
