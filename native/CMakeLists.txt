@@ -3,6 +3,7 @@
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(TIFF REQUIRED)
+find_package(ZLIB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 # Only OpenCV's core and imgproc modules (libopencv-core-dev and
 # libopencv-imgproc-dev ship no CMake config, so find them by hand).
@@ -56,7 +57,7 @@ target_link_libraries(tomodem_opencv INTERFACE ${OPENCV_IMGPROC_LIB} ${OPENCV_CO
 tomodem_concern(core TIFF::TIFF Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json tomodem_gsl)
 tomodem_concern(volume core TIFF::TIFF)
 tomodem_concern(io core)
-tomodem_concern(plot io)
+tomodem_concern(plot io ZLIB::ZLIB)
 tomodem_concern(preprocess volume io)
 tomodem_concern(distance volume)
 tomodem_concern(watershed volume distance)
@@ -81,7 +82,7 @@ foreach(concern IN LISTS TOMODEM_CONCERNS)
   list(APPEND concern_objects $<TARGET_OBJECTS:${concern}>)
 endforeach()
 add_library(tomodem SHARED shared_library.cpp ${concern_objects})
-target_link_libraries(tomodem PRIVATE tomodem_build_flags TIFF::TIFF Eigen3::Eigen OpenMP::OpenMP_CXX
+target_link_libraries(tomodem PRIVATE tomodem_build_flags TIFF::TIFF ZLIB::ZLIB Eigen3::Eigen OpenMP::OpenMP_CXX
   nlohmann_json::nlohmann_json tomodem_gsl tomodem_opencv)
 target_link_options(tomodem PRIVATE -Wl,--no-undefined)
 target_include_directories(tomodem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -168,7 +168,7 @@ if step report; then
       for f in eta_settle eta_final energy; do
         src="$W/$role/sweep/$f.png" dst="$ROOT/docs/images/results_${role}_$f.png"
         [[ -s "$src" ]] || continue
-        # the plotter writes uncompressed PNGs (1.3 MB); ImageMagick keeps the pixels in 8 kB
+        # -strip drops the metadata ImageMagick would add; the plotter already deflates
         if command -v convert >/dev/null; then convert "$src" -strip "PNG24:$dst"; else cp "$src" "$dst"; fi
       done
     done

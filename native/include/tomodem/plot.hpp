@@ -1,6 +1,7 @@
 // Plots as PNG files, with no dependency beyond the C++ library: line, scatter
 // and bar (histogram) series on linear or log axes, ticks and labels drawn
-// with a built-in 5x7 bitmap font, written as an uncompressed-deflate PNG.
+// with a built-in 5x7 bitmap font, written as a deflated PNG. An unlabelled
+// series added right after another keeps that one's colour.
 // For the figures a reader expects from the CLI (displacement histograms,
 // eta against epsilon, profiles); ImageJ draws its own Plot windows.
 //
@@ -49,9 +50,10 @@ private:
     int width_, height_;
     bool log_x_ = false, log_y_ = false;
     std::vector<Series> series_;
+    std::size_t colours_used_ = 0;
 };
 
-// Encodes RGB pixels as a PNG (8-bit RGB, stored deflate blocks).
+// Encodes RGB pixels as a PNG (8-bit RGB, filter 0, zlib deflate).
 std::vector<std::uint8_t> encode_png_rgb(const std::vector<std::uint8_t>& rgb, int width, int height);
 
 }  // namespace tomodem

@@ -95,7 +95,14 @@ Plot::Plot(std::string title, std::string x_label, std::string y_label, int widt
 
 void Plot::add(Series s) {
     if (s.x.size() != s.y.size()) throw InvalidInput("plot '" + title_ + "': x and y of series '" + s.label + "' differ in length");
-    s.colour = kPalette[series_.size() % std::size(kPalette)];
+    // An unlabelled series right after another is drawn in that one's colour
+    // (the points under a labelled mean line, say); every labelled or first
+    // series takes the palette's next colour.
+    if (s.label.empty() && !series_.empty()) {
+        s.colour = series_.back().colour;
+    } else {
+        s.colour = kPalette[colours_used_++ % std::size(kPalette)];
+    }
     series_.push_back(std::move(s));
 }
 void Plot::line(const std::vector<double>& x, const std::vector<double>& y, const std::string& label) { add({Kind::Line, x, y, 0, label, {}}); }

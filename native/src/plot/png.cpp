@@ -1,6 +1,9 @@
-// A minimal PNG encoder: 8-bit RGB, filter 0, zlib stream of stored (not
-// compressed) deflate blocks. Plots are small, so size does not matter and no
-// zlib dependency is needed.
+// A minimal PNG encoder: 8-bit RGB, filter 0, the rows deflated by zlib.
+// Plots are large flat areas of a few colours, so deflate shrinks them about a
+// hundredfold (an 800 x 560 plot: 1.3 MB stored, about 10 kB deflated); the
+// docs embed them, so their size matters.
+#include <zlib.h>
+
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -51,25 +54,13 @@ std::vector<std::uint8_t> encode_png_rgb(const std::vector<std::uint8_t>& rgb, i
         raw.push_back(0);
         raw.insert(raw.end(), rgb.begin() + y * row, rgb.begin() + (y + 1) * row);
     }
-    std::vector<std::uint8_t> z{0x78, 0x01};
-    std::uint32_t a = 1, b = 0;  // Adler-32 of the raw stream
-    for (std::uint8_t v : raw) {
-        a = (a + v) % 65521u;
-        b = (b + a) % 65521u;
+    // zlib stream (header, deflate blocks, Adler-32), as IDAT wants it
+    uLongf zn = compressBound(static_cast<uLong>(raw.size()));
+    std::vector<std::uint8_t> z(zn);
+    if (compress2(z.data(), &zn, raw.data(), static_cast<uLong>(raw.size()), 6) != Z_OK) {
+        throw ResourceLimit("PNG: zlib could not compress a " + std::to_string(width) + "x" + std::to_string(height) + " image");
     }
-    for (std::size_t pos = 0; pos < raw.size() || pos == 0;) {
-        const std::size_t n = std::min<std::size_t>(65535, raw.size() - pos);
-        const bool last = pos + n >= raw.size();
-        z.push_back(last ? 1 : 0);
-        z.push_back(static_cast<std::uint8_t>(n & 0xFF));
-        z.push_back(static_cast<std::uint8_t>(n >> 8));
-        z.push_back(static_cast<std::uint8_t>(~n & 0xFF));
-        z.push_back(static_cast<std::uint8_t>((~n >> 8) & 0xFF));
-        z.insert(z.end(), raw.begin() + pos, raw.begin() + pos + n);
-        pos += n;
-        if (last) break;
-    }
-    put32(z, (b << 16) | a);
+    z.resize(zn);
 
     std::vector<std::uint8_t> png{0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
     std::vector<std::uint8_t> ihdr;

@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <zlib.h>
+
 #include "tomodem/error.hpp"
 #include "tomodem/plot.hpp"
 
@@ -64,4 +66,45 @@ TEST(Plot, WritesAPngThatImageMagickCanRead) {
     }
     std::filesystem::remove(path);
     std::filesystem::remove(path + ".txt");
+}
+
+// The IDAT stream inflates back to the rows (filter byte 0 + RGB) it was made of,
+// and a plot's flat colours deflate far below the raw size.
+TEST(Png, DeflatedRowsInflateBackToThePixels) {
+    Plot p("Radius histogram", "r (um)", "count", 800, 560);
+    p.bars({250, 260, 270}, {4, 9, 3}, 9, "counts");
+    const auto rgb = p.render();
+    const auto png = encode_png_rgb(rgb, 800, 560);
+    // signature (8) + IHDR (4 + 4 + 13 + 4) = 33, then IDAT
+    ASSERT_EQ(std::string(png.begin() + 37, png.begin() + 41), "IDAT");
+    const std::size_t n = (std::size_t(png[33]) << 24) | (std::size_t(png[34]) << 16) | (std::size_t(png[35]) << 8) | png[36];
+    std::vector<std::uint8_t> raw(rgb.size() + 560);
+    uLongf rn = raw.size();
+    ASSERT_EQ(uncompress(raw.data(), &rn, png.data() + 41, static_cast<uLong>(n)), Z_OK);
+    ASSERT_EQ(rn, raw.size());
+    for (int y = 0; y < 560; ++y) {
+        ASSERT_EQ(raw[y * (800 * 3 + 1)], 0) << "row " << y;
+        ASSERT_TRUE(std::equal(rgb.begin() + y * 2400, rgb.begin() + (y + 1) * 2400, raw.begin() + y * 2401 + 1)) << "row " << y;
+    }
+    EXPECT_LT(png.size(), rgb.size() / 20);
+}
+
+// Points without a label under a labelled line share the line's colour; the next
+// labelled series takes the next palette colour.
+TEST(Plot, UnlabelledPointsKeepTheirLinesColour) {
+    Plot p("eta", "eps", "eta", 400, 300);
+    p.line({1, 2}, {1, 2}, "type I");
+    p.points({1, 2}, {1.5, 2.5});
+    p.line({1, 2}, {3, 4}, "type II");
+    p.points({1, 2}, {3.5, 4.5});
+    const auto px = p.render();
+    auto count = [&](int r, int g, int b) {
+        std::size_t n = 0;
+        for (std::size_t i = 0; i < px.size(); i += 3) n += px[i] == r && px[i + 1] == g && px[i + 2] == b;
+        return n;
+    };
+    EXPECT_GT(count(31, 119, 180), 0u);   // palette[0]: type I, line and points
+    EXPECT_GT(count(214, 39, 40), 0u);    // palette[1]: type II, line and points
+    EXPECT_EQ(count(44, 160, 44), 0u);    // palette[2] unused: points took no colour of their own
+    EXPECT_EQ(count(255, 127, 14), 0u);   // palette[3] unused
 }
