@@ -1,5 +1,13 @@
 package org.tomodem.core;
 
+import java.io.IOException;
+import java.nio.charset.StandardCharsets;
+import java.nio.file.Files;
+import java.nio.file.Path;
+import java.nio.file.Paths;
+import java.util.ArrayList;
+import java.util.List;
+
 /**
  * The whole detection chain in one call ({@code tomodem segment}): tomograph -> bead CSV of the
  * contract, every estimate in the report, the stage images on request. The core estimates
@@ -47,5 +55,47 @@ public final class Segmentation {
 
     public static void segment(String tomogram, String outCsv, Options o, ProgressListener p) {
         args(tomogram, outCsv, o).run(p);
+    }
+
+    /**
+     * Runs the chain and returns the report's warnings (for example: beads under 8 voxels
+     * of radius at the detection scale), which the core also prints on stderr, where an
+     * ImageJ user never looks. Without a report path in the options a temporary report is
+     * written and removed.
+     */
+    public static List<String> segmentAndWarn(String tomogram, String outCsv, Options o, ProgressListener p)
+            throws IOException {
+        if (o == null) o = new Options();
+        Path temp = null;
+        String report = o.report;
+        if (report == null || report.trim().isEmpty()) {
+            temp = Files.createTempFile("tomodem-segment-", ".json");
+            report = temp.toString();
+        }
+        Options run = copy(o);
+        run.report = report;
+        try {
+            args(tomogram, outCsv, run).run(p);
+            return warnings(new String(Files.readAllBytes(Paths.get(report)),
+                    StandardCharsets.UTF_8), report);
+        } finally {
+            if (temp != null) Files.deleteIfExists(temp);
+        }
+    }
+
+    /** The "warnings" array of a segment report, empty when it has none. */
+    public static List<String> warnings(String reportJson, String source) {
+        List<String> out = new ArrayList<>();
+        Object w = Json.object(reportJson, source).get("warnings");
+        if (w instanceof List) for (Object x : (List<?>) w) out.add(String.valueOf(x));
+        return out;
+    }
+
+    private static Options copy(Options o) {
+        Options c = new Options();
+        c.voxelUm = o.voxelUm; c.downsample = o.downsample; c.threads = o.threads; c.report = o.report;
+        c.stagesOut = o.stagesOut; c.noRefine = o.noRefine; c.beadRadiusUm = o.beadRadiusUm; c.hUm = o.hUm;
+        c.extra = o.extra;
+        return c;
     }
 }

@@ -43,7 +43,9 @@ public class SegmentBeads extends TomoDEMCommand {
         o.extra = d.string("more");
         o.noRefine = !d.check("refine");
         String tomogram = d.string("tomogram");
-        Segmentation.segment(tomogram, d.string("output"), o, p);
+        for (String w : Segmentation.segmentAndWarn(tomogram, d.string("output"), o, p)) {
+            ij.IJ.log("Segment Beads: warning: " + w);
+        }
         BeadList beads = Results.showBeads(d.string("output"));
         ImagePlus imp = Results.openImageOf(tomogram);
         if (imp == null && d.check("open")) imp = Results.openStack(tomogram, p);
