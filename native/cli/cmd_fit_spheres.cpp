@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "label_inputs.hpp"
 #include "progress_bar.hpp"
 #include "tomodem/distance.hpp"
 #include "tomodem/io.hpp"
@@ -19,17 +20,8 @@ int run_fit_spheres(Args& a) {
     const auto h = a.number("h-um");
     const auto container = a.option("container");
     a.finish(1);
-    LabelVolume L = read_labels_tiff(in);
-    if (voxel) L.set_spacing(Spacing{(*voxel)[0], (*voxel)[1], (*voxel)[2]});
-    Volume<float> d;
-    if (dist_path) {
-        d = read_tiff_as<float>(*dist_path);
-        d.set_spacing(L.spacing());
-    } else {
-        Volume<uint8_t> b(L.dims(), L.spacing());
-        for (std::size_t p = 0; p < L.size(); ++p) b.data()[p] = L.data()[p] ? 255 : 0;
-        d = distance_map(b);
-    }
+    LabelVolume L = read_label_input(in, voxel);
+    const Volume<float> d = distance_for_labels(L, in, dist_path);
     SphereFitOptions o;
     if (h) o.h_um = *h;
     else {

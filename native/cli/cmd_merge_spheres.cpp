@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "label_inputs.hpp"
 #include "progress_bar.hpp"
 #include "tomodem/bead_edit.hpp"
 #include "tomodem/distance.hpp"
@@ -21,23 +22,8 @@ int run_merge_spheres(Args& a) {
     const auto overlap = a.number("merge-overlap");
     const auto aspect = a.number("max-aspect");
     a.finish(1);
-    LabelVolume L = read_labels_tiff(in);
-    if (voxel) {
-        for (double v : *voxel)
-            if (!(v > 0)) throw InvalidInput("--voxel-um: voxel sizes must be positive");
-        L.set_spacing(Spacing{(*voxel)[0], (*voxel)[1], (*voxel)[2]});
-    }
-    Volume<float> d;
-    if (dist_path) {
-        d = read_tiff_as<float>(*dist_path);
-        if (!(d.dims() == L.dims()))
-            throw InvalidInput(*dist_path + ": the distance map's size differs from the labels' (" + in + ")");
-        d.set_spacing(L.spacing());
-    } else {
-        Volume<uint8_t> b(L.dims(), L.spacing());
-        for (std::size_t p = 0; p < L.size(); ++p) b.data()[p] = L.data()[p] ? 255 : 0;
-        d = distance_map(b);
-    }
+    LabelVolume L = read_label_input(in, voxel);
+    const Volume<float> d = distance_for_labels(L, in, dist_path);
     SphereFitOptions o;
     if (overlap) o.merge_overlap = *overlap;
     if (aspect) {
