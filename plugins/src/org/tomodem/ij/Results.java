@@ -25,13 +25,14 @@ import org.tomodem.core.ProgressListener;
  * calibrated stacks, curves as ImageJ Plot windows. Everything shown is read from the files
  * the native command wrote; nothing is computed here.
  */
-final class Results {
-    static final String BEADS = "Beads";
+public final class Results {
+    public static final String BEADS = "Beads";
 
     private Results() {}
 
     /** The bead list as a table (not shown). */
-    static ResultsTable beadTable(BeadList list) {
+    /** The bead list as a table: the contract's columns, then every extra column the list has. */
+    public static ResultsTable beadTable(BeadList list) {
         ResultsTable rt = new ResultsTable();
         rt.showRowNumbers(false);
         for (Bead b : list.beads()) {

@@ -8,7 +8,6 @@ import ij.WindowManager;
 import ij.gui.ImageCanvas;
 import ij.gui.ImageWindow;
 import ij.gui.Overlay;
-import ij.measure.ResultsTable;
 import ij.text.TextPanel;
 import ij.text.TextWindow;
 
@@ -25,7 +24,7 @@ import java.util.ArrayList;
 import java.util.List;
 
 import org.tomodem.core.Bead;
-import org.tomodem.core.BeadList;
+import org.tomodem.ij.Results;
 
 /**
  * The interactive bead editor on an image window: the overlay of {@link BeadOverlay} over the
@@ -160,21 +159,8 @@ public final class EditorView implements BeadEditor.Listener, KeyListener, Mouse
     }
 
     private void showTable() {
-        BeadList list = editor.list();
-        ResultsTable rt = new ResultsTable();
-        rt.showRowNumbers(false);
-        for (Bead b : list.beads()) {
-            rt.incrementCounter();
-            rt.addValue("id", b.id);
-            rt.addValue("x_um", b.x);
-            rt.addValue("y_um", b.y);
-            rt.addValue("z_um", b.z);
-            rt.addValue("r_um", b.r);
-            rt.addValue("status", b.status);
-            rt.addValue("flag_reason", b.flagReason());
-        }
-        rt.show("Beads");
-        Frame f = WindowManager.getFrame("Beads");
+        Results.beadTable(editor.list()).show(Results.BEADS);
+        Frame f = WindowManager.getFrame(Results.BEADS);
         if (!(f instanceof TextWindow)) return;
         TextPanel tp = ((TextWindow) f).getTextPanel();
         if (hookedTable != tp) {
