@@ -311,6 +311,19 @@ void judge_phases(TwoPhaseLevels& L, double residual) {
                 (L.glass_level - L.void_level) > std::max(3.5 * residual, 1e-9) && L.separation > 2.0;
 }
 
+// Calls f(q) for each of the up to 6 face neighbours q of voxel index p.
+template <class F>
+void for_each_face_neighbour(const Dims& d, std::size_t p, F&& f) {
+    const std::size_t sy = d.nx, sz = d.slice();
+    const std::size_t i = p % d.nx, j = (p / d.nx) % d.ny, k = p / sz;
+    if (i > 0) f(p - 1);
+    if (i + 1 < d.nx) f(p + 1);
+    if (j > 0) f(p - sy);
+    if (j + 1 < d.ny) f(p + sy);
+    if (k > 0) f(p - sz);
+    if (k + 1 < d.nz) f(p + sz);
+}
+
 // Voxels at least as bright as half way from the interior to the wall, grown
 // by margin voxels, that belong to the container: the grown bright regions
 // connected to the excluded outside (the plate, the hole tube; a plate barely
@@ -339,16 +352,7 @@ std::vector<uint8_t> exclude_bright(const Volume<float>& sm, std::vector<uint8_t
         bright.swap(out);
     }
     // 2 = grown bright inside voxel reached from the outside (6-connected).
-    const std::size_t sy = d.nx, sz = d.slice();
-    auto for_neighbours = [&](std::size_t p, auto&& f) {
-        const std::size_t i = p % d.nx, j = (p / d.nx) % d.ny, k = p / sz;
-        if (i > 0) f(p - 1);
-        if (i + 1 < d.nx) f(p + 1);
-        if (j > 0) f(p - sy);
-        if (j + 1 < d.ny) f(p + sy);
-        if (k > 0) f(p - sz);
-        if (k + 1 < d.nz) f(p + sz);
-    };
+    auto for_neighbours = [&](std::size_t p, auto&& f) { for_each_face_neighbour(d, p, f); };
     std::vector<std::size_t> queue;
     for (std::size_t p = 0; p < d.count(); ++p) {
         if (!bright[p] || !inside[p]) continue;
@@ -374,7 +378,6 @@ std::vector<uint8_t> exclude_bright(const Volume<float>& sm, std::vector<uint8_t
 std::pair<std::uint64_t, std::uint64_t> remove_bright_specks(Volume<uint8_t>& binary, const std::vector<uint8_t>& core,
                                                              std::uint64_t max_voxels) {
     const Dims d = binary.dims();
-    const std::size_t sy = d.nx, sz = d.slice();
     std::vector<uint8_t> seen(d.count(), 0);
     std::vector<std::size_t> comp;
     std::uint64_t removed = 0, voxels = 0;
@@ -387,19 +390,11 @@ std::pair<std::uint64_t, std::uint64_t> remove_bright_specks(Volume<uint8_t>& bi
         seen[p0] = 2;
         bool big = false;
         for (std::size_t h = 0; h < comp.size() && !big; ++h) {
-            const std::size_t p = comp[h];
-            const std::size_t i = p % d.nx, j = (p / d.nx) % d.ny, k = p / sz;
-            auto visit = [&](std::size_t q) {
+            for_each_face_neighbour(d, comp[h], [&](std::size_t q) {
                 if (!B[q]) return;
                 if (seen[q] == 1) big = true;
                 else if (seen[q] == 0) seen[q] = 2, comp.push_back(q);
-            };
-            if (i > 0) visit(p - 1);
-            if (i + 1 < d.nx) visit(p + 1);
-            if (j > 0) visit(p - sy);
-            if (j + 1 < d.ny) visit(p + sy);
-            if (k > 0) visit(p - sz);
-            if (k + 1 < d.nz) visit(p + sz);
+            });
             big = comp.size() > max_voxels;
         }
         for (std::size_t p : comp) seen[p] = 1;

@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <utility>
 
 #include "tomodem/distance.hpp"
 #include "tomodem/preprocess.hpp"
@@ -236,11 +237,10 @@ std::pair<double, double> levels_from_list(const GrayBlock& g, const BeadList& b
     return {median(air), gl};
 }
 
-}  // namespace
-
-GrayBlock read_gray_block(TiffSlabReader& reader, const Spacing& spacing, std::array<std::ptrdiff_t, 3> lo,
-                          std::array<std::ptrdiff_t, 3> hi) {
-    const Dims d = reader.info().dims;
+// The inclusive voxel box [lo, hi] clipped to an image of dims d, as unsigned
+// corners; a box wholly outside the image is an error.
+std::pair<std::array<std::size_t, 3>, std::array<std::size_t, 3>> clamp_block(const Dims& d, std::array<std::ptrdiff_t, 3> lo,
+                                                                              std::array<std::ptrdiff_t, 3> hi) {
     const std::size_t n[3] = {d.nx, d.ny, d.nz};
     std::array<std::size_t, 3> a{}, b{};
     for (int q = 0; q < 3; ++q) {
@@ -249,6 +249,15 @@ GrayBlock read_gray_block(TiffSlabReader& reader, const Spacing& spacing, std::a
         if (lo[q] > hi[q]) throw InvalidInput("the block to read lies outside the image");
         a[q] = static_cast<std::size_t>(lo[q]), b[q] = static_cast<std::size_t>(hi[q]);
     }
+    return {a, b};
+}
+
+}  // namespace
+
+GrayBlock read_gray_block(TiffSlabReader& reader, const Spacing& spacing, std::array<std::ptrdiff_t, 3> lo,
+                          std::array<std::ptrdiff_t, 3> hi) {
+    const Dims d = reader.info().dims;
+    const auto [a, b] = clamp_block(d, lo, hi);
     GrayBlock g;
     g.origin = a;
     g.gray = Volume<float>(Dims{b[0] - a[0] + 1, b[1] - a[1] + 1, b[2] - a[2] + 1}, spacing, 0.0f);
@@ -268,14 +277,7 @@ GrayBlock read_gray_block(TiffSlabReader& reader, const Spacing& spacing, std::a
 }
 
 GrayBlock crop_gray_block(const Volume<float>& gray, std::array<std::ptrdiff_t, 3> lo, std::array<std::ptrdiff_t, 3> hi) {
-    const std::size_t n[3] = {gray.nx(), gray.ny(), gray.nz()};
-    std::array<std::size_t, 3> a{}, b{};
-    for (int q = 0; q < 3; ++q) {
-        lo[q] = std::max<std::ptrdiff_t>(lo[q], 0);
-        hi[q] = std::min<std::ptrdiff_t>(hi[q], static_cast<std::ptrdiff_t>(n[q]) - 1);
-        if (lo[q] > hi[q]) throw InvalidInput("the block to read lies outside the image");
-        a[q] = static_cast<std::size_t>(lo[q]), b[q] = static_cast<std::size_t>(hi[q]);
-    }
+    const auto [a, b] = clamp_block(gray.dims(), lo, hi);
     GrayBlock g;
     g.origin = a;
     g.gray = Volume<float>(Dims{b[0] - a[0] + 1, b[1] - a[1] + 1, b[2] - a[2] + 1}, gray.spacing(), 0.0f);

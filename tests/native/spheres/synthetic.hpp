@@ -10,8 +10,10 @@
 #include <random>
 #include <vector>
 
+#include "tomodem/distance.hpp"
 #include "tomodem/preprocess.hpp"
 #include "tomodem/volume.hpp"
+#include "tomodem/watershed.hpp"
 
 namespace tomodem::testing {
 
@@ -132,6 +134,28 @@ inline Volume<uint8_t> truth_binary(const std::vector<SynthBead>& beads, std::si
                 for (std::size_t i = 0; i < nx; ++i)
                     if (inside_fraction(s, i, j, k, 1) > 0.5) b(i, j, k) = 255;
     return b;
+}
+
+// Label images for the fit/merge/split tests: voxels whose centre lies within
+// r of (cx, cy, cz) (voxel units) get `label`.
+inline void paint_ball(LabelVolume& L, double cx, double cy, double cz, double r, std::uint32_t label) {
+    for (std::size_t k = 0; k < L.nz(); ++k)
+        for (std::size_t j = 0; j < L.ny(); ++j)
+            for (std::size_t i = 0; i < L.nx(); ++i)
+                if (std::hypot(i + 0.5 - cx, j + 0.5 - cy, k + 0.5 - cz) <= r) L(i, j, k) = label;
+}
+
+inline LabelVolume ball_labels(Dims d, double cx, double cy, double cz, double r, std::uint32_t label, Spacing s = {}) {
+    LabelVolume L(d, s, 0u);
+    paint_ball(L, cx, cy, cz, r, label);
+    return L;
+}
+
+// The exact distance map of a label image's foreground.
+inline Volume<float> distance_of(const LabelVolume& L) {
+    Volume<uint8_t> b(L.dims(), L.spacing());
+    for (std::size_t p = 0; p < L.size(); ++p) b.data()[p] = L.data()[p] ? 255 : 0;
+    return distance_map(b);
 }
 
 }  // namespace tomodem::testing

@@ -173,30 +173,20 @@ TEST(SplitBead, FusedBeadsAtTheBrightWallWithTheContainerGiven) {
     }
 }
 
-LabelVolume ball_labels(Dims d, double cx, double cy, double cz, double r, std::uint32_t label, LabelVolume L) {
-    for (std::size_t k = 0; k < d.nz; ++k)
-        for (std::size_t j = 0; j < d.ny; ++j)
-            for (std::size_t i = 0; i < d.nx; ++i)
-                if (std::hypot(i + 0.5 - cx, j + 0.5 - cy, k + 0.5 - cz) <= r) L(i, j, k) = label;
-    return L;
-}
-
-Volume<float> distance_of(const LabelVolume& L) {
-    Volume<uint8_t> b(L.dims(), L.spacing());
-    for (std::size_t p = 0; p < L.size(); ++p) b.data()[p] = L.data()[p] ? 255 : 0;
-    return distance_map(b);
-}
+using testing::distance_of;
+using testing::paint_ball;
 
 // A ball cut in two halves (labels 3 and 4) and a whole ball (label 7).
 LabelVolume over_segmented() {
     const Dims d{60, 30, 30};
     LabelVolume L(d, Spacing{2, 2, 2}, 0u);
-    L = ball_labels(d, 15, 15, 15, 10, 3, L);
+    paint_ball(L, 15, 15, 15, 10, 3);
     for (std::size_t k = 15; k < 30; ++k)
         for (std::size_t j = 0; j < 30; ++j)
             for (std::size_t i = 0; i < 30; ++i)
                 if (L(i, j, k)) L(i, j, k) = 4;
-    return ball_labels(d, 44, 15, 15, 9, 7, L);
+    paint_ball(L, 44, 15, 15, 9, 7);
+    return L;
 }
 
 TEST(MergeSpheres, MergesTheHalvesAndKeepsEveryOtherBeadOfTheList) {
@@ -236,8 +226,8 @@ TEST(MergeSpheres, WithoutAListGivesTheFitOfEveryMergedRegion) {
 TEST(MergeSpheres, TwoTouchingBeadsAreNotMerged) {
     const Dims d{50, 26, 26};
     LabelVolume L(d, Spacing{1, 1, 1}, 0u);
-    L = ball_labels(d, 14, 13, 13, 10, 1, L);
-    L = ball_labels(d, 34, 13, 13, 10, 2, L);  // centres 2 r apart: a contact, not one bead
+    paint_ball(L, 14, 13, 13, 10, 1);
+    paint_ball(L, 34, 13, 13, 10, 2);  // centres 2 r apart: a contact, not one bead
     const MergeResult r = merge_over_segmentation(L, distance_of(L));
     EXPECT_EQ(r.beads.size(), 2u);
     EXPECT_EQ(r.report.groups, 0u);

@@ -12,20 +12,8 @@
 namespace tomodem {
 namespace {
 
-LabelVolume ball_labels(Dims d, double cx, double cy, double cz, double r, std::uint32_t label, Spacing s = {}) {
-    LabelVolume L(d, s, 0u);
-    for (std::size_t k = 0; k < d.nz; ++k)
-        for (std::size_t j = 0; j < d.ny; ++j)
-            for (std::size_t i = 0; i < d.nx; ++i)
-                if (std::hypot(i + 0.5 - cx, j + 0.5 - cy, k + 0.5 - cz) <= r) L(i, j, k) = label;
-    return L;
-}
-
-Volume<float> distance_of(const LabelVolume& L) {
-    Volume<uint8_t> b(L.dims(), L.spacing());
-    for (std::size_t p = 0; p < L.size(); ++p) b.data()[p] = L.data()[p] ? 255 : 0;
-    return distance_map(b);
-}
+using testing::ball_labels;
+using testing::distance_of;
 
 TEST(RegionStatistics, BallGivesVolumeEquivalentRadiusAndCentroid) {
     const auto L = ball_labels(Dims{30, 30, 30}, 15.2, 14.7, 15.0, 10.0, 1, Spacing{2, 2, 2});
