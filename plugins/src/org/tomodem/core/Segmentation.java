@@ -65,11 +65,18 @@ public final class Segmentation {
      */
     public static List<String> segmentAndWarn(String tomogram, String outCsv, Options o, ProgressListener p)
             throws IOException {
+        return segmentAndWarn(tomogram, outCsv, o, p, null);
+    }
+
+    /** The same, with the temporary report in {@code tempDir} (null: the system's temporary folder). */
+    static List<String> segmentAndWarn(String tomogram, String outCsv, Options o, ProgressListener p, Path tempDir)
+            throws IOException {
         if (o == null) o = new Options();
         Path temp = null;
         String report = o.report;
         if (report == null || report.trim().isEmpty()) {
-            temp = Files.createTempFile("tomodem-segment-", ".json");
+            temp = tempDir == null ? Files.createTempFile("tomodem-segment-", ".json")
+                    : Files.createTempFile(tempDir, "tomodem-segment-", ".json");
             report = temp.toString();
         }
         Options run = copy(o);

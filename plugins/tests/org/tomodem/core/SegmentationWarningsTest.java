@@ -35,18 +35,20 @@ class SegmentationWarningsTest {
         Path ph = dir.resolve("ph");
         Phantom.generate("tiny", 1, ph.toString(), Double.NaN, false, null);
         Path beads = dir.resolve("beads.csv");
-        long before = countTempReports();
+        Path temp = Files.createDirectories(dir.resolve("temp"));
         Segmentation.Options o = new Segmentation.Options();
         o.noRefine = true;
-        List<String> w = Segmentation.segmentAndWarn(ph.resolve("tomogram.tif").toString(), beads.toString(), o, null);
+        List<String> w = Segmentation.segmentAndWarn(ph.resolve("tomogram.tif").toString(), beads.toString(), o, null,
+                temp);
         assertTrue(Files.size(beads) > 0);
         assertFalse(w.isEmpty(), "expected a small-radius warning for 5.5-voxel beads");
         assertTrue(String.join("\n", w).contains("voxel"), String.join("\n", w));
-        assertEquals(before, countTempReports(), "the temporary report was left behind");
+        assertEquals(0, countTempReports(temp), "the temporary report was left behind");
     }
 
-    private static long countTempReports() throws IOException {
-        try (java.util.stream.Stream<Path> s = Files.list(java.nio.file.Paths.get(System.getProperty("java.io.tmpdir")))) {
+    // in a folder of this test's own: the two JUnit runs of ctest share java.io.tmpdir
+    private static long countTempReports(Path folder) throws IOException {
+        try (java.util.stream.Stream<Path> s = Files.list(folder)) {
             return s.filter(p -> p.getFileName().toString().startsWith("tomodem-segment-")).count();
         }
     }
