@@ -24,7 +24,14 @@ for _ in $(seq 1 1800); do
 done
 [[ -f "$out/failed" ]] && { echo "editor_crash: the macro failed: $(cat "$out/failed")"; exit 1; }
 [[ -f "$out/ready" ]] || { echo "editor_crash: ImageJ was not ready within 180 s"; cat "$out/imagej.log"; exit 1; }
-read -r x1 y1 id1 x2 y2 id2 r2 voxel csv <"$out/ready" || true  # no newline at its end
+# The macro creates "ready" and then writes it: wait until its last field (the CSV) is there.
+csv=""
+for _ in $(seq 1 50); do
+  read -r x1 y1 id1 x2 y2 id2 r2 voxel csv <"$out/ready" || true  # no newline at its end
+  [[ -n "$csv" && -f "$csv" ]] && break
+  sleep 0.1
+done
+[[ -n "$csv" && -f "$csv" ]] || { echo "editor_crash: the ready file holds no bead list: '$(cat "$out/ready")'"; exit 1; }
 journal="${csv%.csv}.edits.jsonl"
 saved_sum=$(sha256sum <"$csv")
 before=$(( $(wc -l <"$csv") - 1 ))
