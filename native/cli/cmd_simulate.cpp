@@ -20,6 +20,7 @@ int run_simulate(Args& args) {
     if (opt.threads < 0) throw InvalidInput("--threads: must be >= 0 (0: all cores)");
     opt.allow_large_time_step = args.flag("allow-large-time-step");
     opt.energy_every_s = args.number("energy-every-s", opt.energy_every_s);
+    opt.vector_kernel = !args.flag("scalar-kernel");
     const auto dt = args.number("time-step-s");
     args.finish(1);
     Scene scene = read_scene_json(scene_path);
@@ -38,7 +39,7 @@ const CommandRegistration reg({
     "simulate",
     "DEM replay of a scene: settle, open, discharge (writes final.csv, summary.json, ...)",
     "usage: tomodem simulate SCENE.json --out DIR [--threads T] [--allow-large-time-step]\n"
-    "                        [--energy-every-s S] [--time-step-s DT]\n\n"
+    "                        [--energy-every-s S] [--time-step-s DT] [--scalar-kernel]\n\n"
     "Runs the scene's phases with the linear spring-dashpot of the paper (docs/dem.md) and writes\n"
     "  DIR/final.csv          the final beads (same ids, velocities, fixed column)\n"
     "  DIR/<phase>.csv        the beads at the end of each phase\n"
@@ -48,7 +49,9 @@ const CommandRegistration reg({
     "  --threads T              threads (0, the default: all cores); results do not depend on it\n"
     "  --allow-large-time-step  run even when time_step_s exceeds the largest stable step\n"
     "  --energy-every-s S       energy.csv sample interval (default 0.001 s)\n"
-    "  --time-step-s DT         override the scene's time_step_s",
+    "  --time-step-s DT         override the scene's time_step_s\n"
+    "  --scalar-kernel          contacts one at a time, without the AVX2 pair kernel (same bytes;\n"
+    "                           for comparing the two)",
     run_simulate,
 });
 

@@ -65,6 +65,9 @@ struct SimulationOptions {
     // Threads are used only from this many contacts on: below it a step is
     // a few microseconds and thread synchronisation would cost more.
     int parallel_min_contacts = 3000;
+    // Bead pairs four at a time in AVX2 lanes where the CPU has it; the same
+    // bits as the scalar code (false: scalar only, for tests and benchmarks).
+    bool vector_kernel = true;
     SimulationObserver observer;
 };
 

@@ -56,6 +56,11 @@ public:
     double wd() const { return wd_; }
     double w0_squared() const { return w0sq_; }
     double dt() const { return dt_; }
+    // The propagator matrix over dt and 1/w0^2, for the vector pair kernel.
+    void coefficients(double (&phi)[4], double& inv_w0sq) const {
+        for (int k = 0; k < 4; ++k) phi[k] = phi_[k];
+        inv_w0sq = inv_w0sq_;
+    }
 
 private:
     // First instant in (0, tau] where the contact trajectory reaches d = 0.

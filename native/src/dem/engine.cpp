@@ -13,6 +13,8 @@
 #include <unordered_set>
 
 #include "dem/contact_law.hpp"
+#include "dem/contact_slots.hpp"
+#include "dem/pair_kernel.hpp"
 #include "dem/walls.hpp"
 #include "tomodem/dem.hpp"
 #include "tomodem/error.hpp"
@@ -131,24 +133,6 @@ void validate_scene(const Scene& scene, const SimulationOptions& options) {
 
 namespace {
 
-struct PairSlot {
-    int i, j;
-    V3 xi;      // tangential spring (m), history of the contact
-    V3 j_prev;  // its impulse on i over the previous step (N s)
-    // Constant while the list lives (fixed flags change only with a rebuild).
-    double rsum = 0.0;  // r_i + r_j (m)
-    double inv_rmin = 0.0;  // 1 / min(r_i, r_j) (1/m)
-    double meff = 0.0;  // 1 / (1/m_i + 1/m_j), an immobilised bead counting as infinite
-};
-struct WallSlot {
-    int i, wall;
-    V3 xi;
-    V3 j_prev;
-};
-struct Impulse {
-    V3 J, P, Ti, Tj;  // on bead i: velocity impulse (N s), position impulse (N s^2); torque impulses (N m s)
-    double overlap_rel;
-};
 struct BeadSum {
     V3 J{0, 0, 0}, P{0, 0, 0}, T{0, 0, 0};
 };
@@ -186,6 +170,7 @@ public:
         const ContactCoefficients c = contact_coefficients(m, 1.0);
         kt_per_m_ = c.k_t, gt_per_m_ = c.gamma_t;
         threads_ = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+        vector_kernel_ = opt.vector_kernel && dem::pair_kernel_available();
     }
 
     SimulationResult run(const Progress& progress);
@@ -195,6 +180,10 @@ private:
     void rebuild();
     void step();
     bool pair_impulse(PairSlot& p, Impulse& out, double& max_ov) const;
+    dem::PairKernelState kernel_state() const;
+    // Pairs k .. k+3: the vector kernel, and the scalar code for its lanes
+    // that enter or leave contact within the step. Bit l: pair k+l touches.
+    unsigned pair_impulses4(int k, Impulse* out, double& max_ov, const dem::PairKernelState& st);
     bool wall_impulse(WallSlot& p, Impulse& out, double& max_ov) const;
     double max_overlap_rel(bool include_fixed_pairs) const;
     EnergySample energies() const;
@@ -209,6 +198,7 @@ private:
     V3 g_;
     double skin_, mu_, w0sq_, kt_per_m_, gt_per_m_;
     int threads_;
+    bool vector_kernel_ = false;  // pairs four at a time (dem/pair_kernel.hpp), same bits
     bool shutter_ = true;
 
     std::vector<V3> x_, v_, w_, x0_;  // x0_: positions at the last rebuild
@@ -488,12 +478,36 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
     return true;
 }
 
+dem::PairKernelState Engine::kernel_state() const {
+    dem::PairKernelState st;
+    st.x = x_.data(), st.v = v_.data(), st.w = w_.data(), st.jtot = jtot_.data();
+    st.r = r_.data(), st.inv_m_dt = inv_m_dt_.data(), st.fixed = fixed_.data();
+    st.g = g_, st.dt = dt_, st.inv_dt = inv_dt_, st.reach = reach_, st.acc_bound = acc_bound_;
+    prop_.coefficients(st.phi, st.inv_w0sq);
+    st.mu = mu_, st.kt_per_m = kt_per_m_, st.gt_per_m = gt_per_m_;
+    return st;
+}
+
+unsigned Engine::pair_impulses4(int k, Impulse* out, double& max_ov, const dem::PairKernelState& st) {
+    const unsigned m = dem::pair_impulses4(st, &pairs_[k], out);
+    unsigned touching = 0;
+    for (int l = 0; l < 4; ++l) {
+        if (m & (16u << l)) {
+            if (pair_impulse(pairs_[k + l], out[l], max_ov)) touching |= 1u << l;
+        } else if (m & (1u << l)) {
+            max_ov = std::max(max_ov, out[l].overlap_rel);
+            touching |= 1u << l;
+        }
+    }
+    return touching;
+}
+
 void Engine::step() {
     const int np = static_cast<int>(pairs_.size()), nw = static_cast<int>(wall_pairs_.size());
     const int n = static_cast<int>(x_.size());
     const double dt = dt_;
     const V3 gdt = dt * g_, gdt2 = (0.5 * dt * dt) * g_;
-    double max_ov = 0.0, max_ov_wall = 0.0, max_v2 = 0.0, max_d2 = 0.0, max_a2 = dot(g_, g_), min_h = 1e300;
+    double max_ov = 0.0, max_ov_tail = 0.0, max_ov_wall = 0.0, max_v2 = 0.0, max_d2 = 0.0, max_a2 = dot(g_, g_), min_h = 1e300;
     // No pair can close more than this within the step: both beads at the
     // largest speed, plus the largest external acceleration the propagator
     // may be given (a no-contact verdict here is the propagator's own).
@@ -523,13 +537,25 @@ void Engine::step() {
         // as they are known. Pairs are visited in index order, so every bead
         // sums exactly the terms, in exactly the order, of the gather below.
         acc_.assign(n, BeadSum{});
-        Impulse o;
-        for (int k = 0; k < np; ++k) {
-            PairSlot& p = pairs_[k];
-            if (!pair_impulse(p, o, max_ov)) continue;
+        auto add = [this](const PairSlot& p, const Impulse& o) {
             BeadSum &a = acc_[p.i], &b = acc_[p.j];
             a.J = a.J + o.J, a.P = a.P + o.P, a.T = a.T + o.Ti;
             b.J = b.J - o.J, b.P = b.P - o.P, b.T = b.T + o.Tj;
+        };
+        int k = 0;
+        if (vector_kernel_) {
+            const dem::PairKernelState st = kernel_state();
+            Impulse o4[4];
+            for (; k + 4 <= np; k += 4) {
+                const unsigned touching = pair_impulses4(k, o4, max_ov, st);
+                for (int l = 0; l < 4; ++l) {
+                    if (touching & (1u << l)) add(pairs_[k + l], o4[l]);
+                }
+            }
+        }
+        Impulse o;
+        for (; k < np; ++k) {
+            if (pair_impulse(pairs_[k], o, max_ov)) add(pairs_[k], o);
         }
         for (int k = 0; k < nw; ++k) {
             WallSlot& p = wall_pairs_[k];
@@ -539,12 +565,21 @@ void Engine::step() {
         }
         for (int i : free_) integrate(i, acc_[i].J, acc_[i].P, acc_[i].T, max_a2, max_v2, max_d2, min_h);
     } else {
+        const dem::PairKernelState st = kernel_state();
+        const int batches = vector_kernel_ ? np / 4 : 0;
 #pragma omp parallel num_threads(threads_)
         {
 #pragma omp for schedule(static) reduction(max : max_ov) nowait
-            for (int k = 0; k < np; ++k) {
+            for (int kb = 0; kb < batches; ++kb) {
+                const unsigned touching = pair_impulses4(4 * kb, &pair_out_[4 * kb], max_ov, st);
+                for (int l = 0; l < 4; ++l) {
+                    if (!(touching & (1u << l))) pair_out_[4 * kb + l].overlap_rel = -1.0;
+                }
+            }
+#pragma omp for schedule(static) reduction(max : max_ov_tail) nowait
+            for (int k = 4 * batches; k < np; ++k) {
                 Impulse& out = pair_out_[k];
-                if (!pair_impulse(pairs_[k], out, max_ov)) out.overlap_rel = -1.0;
+                if (!pair_impulse(pairs_[k], out, max_ov_tail)) out.overlap_rel = -1.0;
             }
 #pragma omp for schedule(static) reduction(max : max_ov_wall)
             for (int k = 0; k < nw; ++k) {
@@ -578,7 +613,7 @@ void Engine::step() {
             }
         }
     }
-    step_max_overlap_ = std::max(max_ov, max_ov_wall);
+    step_max_overlap_ = std::max({max_ov, max_ov_tail, max_ov_wall});
     // Bound on the external acceleration a contact sees next step (b of the
     // propagator is built from these lagged forces); doubled for margin.
     acc_bound_ = 2.0 * std::sqrt(max_a2);

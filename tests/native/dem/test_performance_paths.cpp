@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "dem/pair_kernel.hpp"
 #include "dem_test_util.hpp"
 
 namespace tomodem {
@@ -55,6 +56,28 @@ TEST(FastPaths, ScatterAndGatherGiveTheSameBitsOnADischargingPack) {
     const SimulationResult a = simulate(s, one, {}), b = simulate(s, two, {});
     ASSERT_GT(a.discharged_ids.size(), 0u);  // the case of interest: beads leave
     expect_same_bits(a, b);
+}
+
+// The AVX2 pair kernel transcribes the scalar contact code operation by
+// operation (dem/pair_kernel.cpp): same bits on both the scattered and the
+// gathered path, with friction (sliding and sticking contacts, springs
+// rotated) and without it.
+TEST(FastPaths, VectorPairKernelGivesTheScalarBits) {
+    if (!dem::pair_kernel_available()) GTEST_SKIP() << "this CPU has no AVX2";
+    for (const double mu : {0.95, 0.0}) {
+        Scene s = discharging_pack();
+        s.material.friction = mu;
+        for (const int threads : {1, 2}) {
+            SimulationOptions vec, sca;
+            vec.threads = sca.threads = threads;
+            vec.parallel_min_contacts = sca.parallel_min_contacts = 0;
+            sca.vector_kernel = false;
+            const SimulationResult a = simulate(s, vec, {}), b = simulate(s, sca, {});
+            ASSERT_GT(a.discharged_ids.size(), 0u);
+            SCOPED_TRACE("friction " + std::to_string(mu) + ", threads " + std::to_string(threads));
+            expect_same_bits(a, b);
+        }
+    }
 }
 
 TEST(FastPaths, NeighbourSkinChangesRebuildsButNotTheTrajectory) {
