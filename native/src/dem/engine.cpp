@@ -171,6 +171,7 @@ public:
         kt_per_m_ = c.k_t, gt_per_m_ = c.gamma_t;
         threads_ = opt.threads > 0 ? opt.threads : omp_get_max_threads();
         vector_kernel_ = opt.vector_kernel && dem::pair_kernel_available();
+        thread_cand_.resize(static_cast<std::size_t>(std::max(1, threads_)));
     }
 
     SimulationResult run(const Progress& progress);
@@ -181,9 +182,12 @@ private:
     void step();
     bool pair_impulse(PairSlot& p, Impulse& out, double& max_ov) const;
     dem::PairKernelState kernel_state() const;
-    // Pairs k .. k+3: the vector kernel, and the scalar code for its lanes
-    // that enter or leave contact within the step. Bit l: pair k+l touches.
-    unsigned pair_impulses4(int k, Impulse* out, double& max_ov, const dem::PairKernelState& st);
+    // Pairs k0 .. k1-1 in index order: on_touch(k, impulse) for each that
+    // touches this step. Four at a time in the vector kernel where it runs,
+    // the scalar code for lanes that enter or leave contact within the step.
+    template <class OnTouch>
+    void pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, const dem::PairKernelState& st,
+                    const OnTouch& on_touch);
     bool wall_impulse(WallSlot& p, Impulse& out, double& max_ov) const;
     double max_overlap_rel(bool include_fixed_pairs) const;
     EnergySample energies() const;
@@ -217,6 +221,8 @@ private:
     std::vector<PairSlot> new_pairs_;
     std::vector<WallSlot> new_walls_;
     std::vector<int> free_;     // free beads present, in index order
+    std::vector<int> cand_;     // pairs within reach this step (one-thread path)
+    std::vector<std::vector<int>> thread_cand_;  // the same, per thread
     // Per bead, the contacts touching it in a fixed order (CSR): pair index,
     // negated-minus-one when the bead is j.
     std::vector<int> adj_start_, adj_;
@@ -488,18 +494,42 @@ dem::PairKernelState Engine::kernel_state() const {
     return st;
 }
 
-unsigned Engine::pair_impulses4(int k, Impulse* out, double& max_ov, const dem::PairKernelState& st) {
-    const unsigned m = dem::pair_impulses4(st, &pairs_[k], out);
-    unsigned touching = 0;
-    for (int l = 0; l < 4; ++l) {
-        if (m & (16u << l)) {
-            if (pair_impulse(pairs_[k + l], out[l], max_ov)) touching |= 1u << l;
-        } else if (m & (1u << l)) {
-            max_ov = std::max(max_ov, out[l].overlap_rel);
-            touching |= 1u << l;
+template <class OnTouch>
+void Engine::pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, const dem::PairKernelState& st,
+                        const OnTouch& on_touch) {
+    if (!vector_kernel_) {
+        Impulse o;
+        for (int k = k0; k < k1; ++k) {
+            if (pair_impulse(pairs_[k], o, max_ov)) on_touch(k, o);
+        }
+        return;
+    }
+    // The kernel's lanes are filled with the pairs that pass the scalar
+    // code's first test (within reach); the others are cleared as it does.
+    cand.clear();
+    for (int k = k0; k < k1; ++k) {
+        PairSlot& p = pairs_[k];
+        const V3 d = x_[p.i] - x_[p.j];
+        const double reach = p.rsum + reach_;
+        if (dot(d, d) > reach * reach) p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
+        else cand.push_back(k);
+    }
+    const int nc = static_cast<int>(cand.size());
+    Impulse o4[4];
+    int c = 0;
+    for (; c + 4 <= nc; c += 4) {
+        PairSlot* const lanes[4] = {&pairs_[cand[c]], &pairs_[cand[c + 1]], &pairs_[cand[c + 2]], &pairs_[cand[c + 3]]};
+        const unsigned m = dem::pair_impulses4(st, lanes, o4);
+        for (int l = 0; l < 4; ++l) {
+            bool touching = (m >> l) & 1u;
+            if (m & (16u << l)) touching = pair_impulse(*lanes[l], o4[l], max_ov);
+            else if (touching) max_ov = std::max(max_ov, o4[l].overlap_rel);
+            if (touching) on_touch(cand[c + l], o4[l]);
         }
     }
-    return touching;
+    for (; c < nc; ++c) {
+        if (pair_impulse(pairs_[cand[c]], o4[0], max_ov)) on_touch(cand[c], o4[0]);
+    }
 }
 
 void Engine::step() {
@@ -537,26 +567,14 @@ void Engine::step() {
         // as they are known. Pairs are visited in index order, so every bead
         // sums exactly the terms, in exactly the order, of the gather below.
         acc_.assign(n, BeadSum{});
-        auto add = [this](const PairSlot& p, const Impulse& o) {
+        auto add = [this](int k, const Impulse& o) {
+            const PairSlot& p = pairs_[k];
             BeadSum &a = acc_[p.i], &b = acc_[p.j];
             a.J = a.J + o.J, a.P = a.P + o.P, a.T = a.T + o.Ti;
             b.J = b.J - o.J, b.P = b.P - o.P, b.T = b.T + o.Tj;
         };
-        int k = 0;
-        if (vector_kernel_) {
-            const dem::PairKernelState st = kernel_state();
-            Impulse o4[4];
-            for (; k + 4 <= np; k += 4) {
-                const unsigned touching = pair_impulses4(k, o4, max_ov, st);
-                for (int l = 0; l < 4; ++l) {
-                    if (touching & (1u << l)) add(pairs_[k + l], o4[l]);
-                }
-            }
-        }
+        pair_range(0, np, cand_, max_ov, kernel_state(), add);
         Impulse o;
-        for (; k < np; ++k) {
-            if (pair_impulse(pairs_[k], o, max_ov)) add(pairs_[k], o);
-        }
         for (int k = 0; k < nw; ++k) {
             WallSlot& p = wall_pairs_[k];
             if (!wall_impulse(p, o, max_ov_wall)) continue;
@@ -566,21 +584,17 @@ void Engine::step() {
         for (int i : free_) integrate(i, acc_[i].J, acc_[i].P, acc_[i].T, max_a2, max_v2, max_d2, min_h);
     } else {
         const dem::PairKernelState st = kernel_state();
-        const int batches = vector_kernel_ ? np / 4 : 0;
 #pragma omp parallel num_threads(threads_)
         {
-#pragma omp for schedule(static) reduction(max : max_ov) nowait
-            for (int kb = 0; kb < batches; ++kb) {
-                const unsigned touching = pair_impulses4(4 * kb, &pair_out_[4 * kb], max_ov, st);
-                for (int l = 0; l < 4; ++l) {
-                    if (!(touching & (1u << l))) pair_out_[4 * kb + l].overlap_rel = -1.0;
-                }
-            }
-#pragma omp for schedule(static) reduction(max : max_ov_tail) nowait
-            for (int k = 4 * batches; k < np; ++k) {
-                Impulse& out = pair_out_[k];
-                if (!pair_impulse(pairs_[k], out, max_ov_tail)) out.overlap_rel = -1.0;
-            }
+            // Each thread a contiguous share of the pairs, as schedule(static).
+            const int nt = omp_get_num_threads(), t = omp_get_thread_num();
+            const int k0 = static_cast<int>(static_cast<long>(np) * t / nt), k1 = static_cast<int>(static_cast<long>(np) * (t + 1) / nt);
+            std::vector<int>& cand = thread_cand_[t];
+            double my_max = 0.0;
+            for (int k = k0; k < k1; ++k) pair_out_[k].overlap_rel = -1.0;  // not touching unless written below
+            pair_range(k0, k1, cand, my_max, st, [this](int k, const Impulse& o) { pair_out_[k] = o; });
+#pragma omp critical(tomodem_dem_max_overlap)
+            max_ov_tail = std::max(max_ov_tail, my_max);
 #pragma omp for schedule(static) reduction(max : max_ov_wall)
             for (int k = 0; k < nw; ++k) {
                 Impulse& out = wall_out_[k];

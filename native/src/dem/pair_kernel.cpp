@@ -75,14 +75,16 @@ AVX2 void store(const R3& a, double (&out)[3][4]) {
 
 bool pair_kernel_available() { return __builtin_cpu_supports("avx2"); }
 
-__attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s, PairSlot* p, Impulse* out) {
-    const int I[4] = {p[0].i, p[1].i, p[2].i, p[3].i}, J[4] = {p[0].j, p[1].j, p[2].j, p[3].j};
+__attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s, PairSlot* const* pp, Impulse* out) {
+    PairSlot &p0 = *pp[0], &p1 = *pp[1], &p2 = *pp[2], &p3 = *pp[3];
+    PairSlot* const p[4] = {&p0, &p1, &p2, &p3};
+    const int I[4] = {p0.i, p1.i, p2.i, p3.i}, J[4] = {p0.j, p1.j, p2.j, p3.j};
     const double dt = s.dt;
     const R zero = bc(0.0);
     const R3 zero3{zero, zero, zero};
     const R3 d = gather(s.x, I) - gather(s.x, J);
     const R d2 = dot(d, d);
-    const R rsum = lanes(p[0].rsum, p[1].rsum, p[2].rsum, p[3].rsum);
+    const R rsum = lanes(p0.rsum, p1.rsum, p2.rsum, p3.rsum);
     const R reach = rsum + bc(s.reach);
     const Mask far = d2 > reach * reach;
     const R dist = sqrt(d2), inv_dist = bc(1.0) / dist;
@@ -94,13 +96,13 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     const Mask apart = (ov < zero) & (ov - vn * bc(dt) + bc(0.5 * dt * dt) * (bc(2.0 * s.acc_bound) + vv * inv_dist) < zero);
     const Mask none = far | apart;
     if (bits(none) == 0xFu) {  // no lane touches: nothing more to compute
-        for (int l = 0; l < 4; ++l) p[l].xi = {0, 0, 0}, p[l].j_prev = {0, 0, 0};
+        for (int l = 0; l < 4; ++l) p[l]->xi = {0, 0, 0}, p[l]->j_prev = {0, 0, 0};
         return 0;
     }
 
-    const R3 jprev{lanes(p[0].j_prev[0], p[1].j_prev[0], p[2].j_prev[0], p[3].j_prev[0]),
-                   lanes(p[0].j_prev[1], p[1].j_prev[1], p[2].j_prev[1], p[3].j_prev[1]),
-                   lanes(p[0].j_prev[2], p[1].j_prev[2], p[2].j_prev[2], p[3].j_prev[2])};
+    const R3 jprev{lanes(p0.j_prev[0], p1.j_prev[0], p2.j_prev[0], p3.j_prev[0]),
+                   lanes(p0.j_prev[1], p1.j_prev[1], p2.j_prev[1], p3.j_prev[1]),
+                   lanes(p0.j_prev[2], p1.j_prev[2], p2.j_prev[2], p3.j_prev[2])};
     const R3 g = bc3(s.g);
     const Mask fi = lanes(s.fixed[I[0]], s.fixed[I[1]], s.fixed[I[2]], s.fixed[I[3]]) > zero;
     const Mask fj = lanes(s.fixed[J[0]], s.fixed[J[1]], s.fixed[J[2]], s.fixed[J[3]]) > zero;
@@ -119,7 +121,7 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     const R j_per_m = v0 + b * bc(dt) - v1;
     const R p_per_m = ov + v0 * bc(dt) + bc(0.5) * b * bc(dt) * bc(dt) - d1;
 
-    const R meff = lanes(p[0].meff, p[1].meff, p[2].meff, p[3].meff);
+    const R meff = lanes(p0.meff, p1.meff, p2.meff, p3.meff);
     const R Jn = meff * j_per_m, Pn = meff * p_per_m;
     const R3 dm = d + bc(0.5 * dt) * vrel;
     const R3 nm = (bc(1.0) / norm(dm)) * dm;
@@ -129,9 +131,9 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
         const R3 u = vrel - cross(ri * gather(s.w, I) + rj * gather(s.w, J), n);
         // tangential_force(), tau = dt.
         const R3 ut = u - dot(u, n) * n;
-        const R3 xi0{lanes(p[0].xi[0], p[1].xi[0], p[2].xi[0], p[3].xi[0]),
-                     lanes(p[0].xi[1], p[1].xi[1], p[2].xi[1], p[3].xi[1]),
-                     lanes(p[0].xi[2], p[1].xi[2], p[2].xi[2], p[3].xi[2])};
+        const R3 xi0{lanes(p0.xi[0], p1.xi[0], p2.xi[0], p3.xi[0]),
+                     lanes(p0.xi[1], p1.xi[1], p2.xi[1], p3.xi[1]),
+                     lanes(p0.xi[2], p1.xi[2], p2.xi[2], p3.xi[2])};
         const R old2 = dot(xi0, xi0);
         const Mask had = old2 > zero;
         const R3 xr = xi0 - dot(xi0, n) * n;
@@ -155,7 +157,7 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     const R3 Pv = Pn * nm + bc(0.5 * dt * dt) * ft;
     const R3 Ti = (neg(ri) * bc(dt)) * nxf;
     const R3 Tj = (neg(rj) * bc(dt)) * nxf;
-    const R ovr = ov * lanes(p[0].inv_rmin, p[1].inv_rmin, p[2].inv_rmin, p[3].inv_rmin);
+    const R ovr = ov * lanes(p0.inv_rmin, p1.inv_rmin, p2.inv_rmin, p3.inv_rmin);
 
     const unsigned none_bits = bits(none), common_bits = bits(common) & ~none_bits;
     double jv[3][4], pv[3][4], ti[3][4], tj[3][4], xv[3][4], ovl[4];
@@ -163,7 +165,7 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     _mm256_storeu_pd(ovl, ovr.v);
     unsigned result = 0;
     for (int l = 0; l < 4; ++l) {
-        PairSlot& q = p[l];
+        PairSlot& q = *p[l];
         if (none_bits & (1u << l)) {
             q.xi = {0, 0, 0}, q.j_prev = {0, 0, 0};
         } else if (common_bits & (1u << l)) {
@@ -183,7 +185,7 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
 #else
 
 bool pair_kernel_available() { return false; }
-unsigned pair_impulses4(const PairKernelState&, PairSlot*, Impulse*) { return 0xF0u; }
+unsigned pair_impulses4(const PairKernelState&, PairSlot* const*, Impulse*) { return 0xF0u; }
 
 #endif
 

@@ -27,12 +27,12 @@ struct PairKernelState {
 // True when this CPU runs the AVX2 kernel.
 bool pair_kernel_available();
 
-// Pairs p[0..3]: fills out[l] and returns, per lane l, bit l of the result:
+// Pairs *p[0..3]: fills out[l] and returns, per lane l, bit l of the result:
 //   touching (bit l of the low nibble)   the contact acts this step (out[l] valid,
 //                                        the history updated as the scalar code does);
 //   scalar   (bit l of the high nibble)  this lane was left untouched: run the
 //                                        scalar code for it.
 // A lane with neither bit set does not touch this step; its history is cleared.
-unsigned pair_impulses4(const PairKernelState& s, PairSlot* p, Impulse* out);
+unsigned pair_impulses4(const PairKernelState& s, PairSlot* const* p, Impulse* out);
 
 }  // namespace tomodem::dem
