@@ -32,6 +32,9 @@ int run_simulate(Args& args) {
                 out.c_str(), r.beads.size(), static_cast<long long>(r.steps), r.simulated_s, r.wall_s,
                 r.wall_s > 0 ? r.particle_steps / r.wall_s * 1e-6 : 0.0, r.discharged_ids.size(),
                 r.jammed ? "jammed" : "not jammed", r.initial_max_overlap_rel);
+    if (opt.threads != 1 && r.steps > 0)
+        std::printf("%s: %.0f %% of the steps on the thread team (the rest on one thread, where that was faster)\n",
+                    out.c_str(), 100.0 * static_cast<double>(r.team_steps) / static_cast<double>(r.steps));
     return 0;
 }
 

@@ -68,6 +68,9 @@ struct SimulationOptions {
     // Bead pairs four at a time in AVX2 lanes where the CPU has it; the same
     // bits as the scalar code (false: scalar only, for tests and benchmarks).
     bool vector_kernel = true;
+    // With threads > 1: probe one thread against the team now and then and
+    // run the faster (same bits either way); false: always the team.
+    bool tune_threads = true;
     SimulationObserver observer;
 };
 
@@ -85,6 +88,7 @@ struct SimulationResult {
     bool jammed = false;       // CONTRACT.md: open hole, last 20 ms quiet
     std::int64_t steps = 0;
     std::int64_t particle_steps = 0;   // sum over steps of the beads integrated
+    std::int64_t team_steps = 0;       // steps the thread tuner ran on the team (speed only, not the result)
     double simulated_s = 0.0;
     double wall_s = 0.0;
     EnergySample final_energy;

@@ -15,6 +15,7 @@
 #include "dem/contact_law.hpp"
 #include "dem/contact_slots.hpp"
 #include "dem/pair_kernel.hpp"
+#include "dem/thread_tuner.hpp"
 #include "dem/walls.hpp"
 #include "tomodem/dem.hpp"
 #include "tomodem/error.hpp"
@@ -172,6 +173,7 @@ public:
         threads_ = opt.threads > 0 ? opt.threads : omp_get_max_threads();
         vector_kernel_ = opt.vector_kernel && dem::pair_kernel_available();
         thread_cand_.resize(static_cast<std::size_t>(std::max(1, threads_)));
+        tuner_ = dem::ThreadTuner(threads_ > 1 && opt.tune_threads);
     }
 
     SimulationResult run(const Progress& progress);
@@ -203,6 +205,8 @@ private:
     double skin_, mu_, w0sq_, kt_per_m_, gt_per_m_;
     int threads_;
     bool vector_kernel_ = false;  // pairs four at a time (dem/pair_kernel.hpp), same bits
+    dem::ThreadTuner tuner_{false};
+    bool step_on_team_ = false;  // this step: the tuner's choice
     bool shutter_ = true;
 
     std::vector<V3> x_, v_, w_, x0_;  // x0_: positions at the last rebuild
@@ -561,7 +565,7 @@ void Engine::step() {
         max_d2 = std::max(max_d2, disp2_[i]);
         min_h = std::min(min_h, walls_.height(x_[i]));
     };
-    const bool parallel = threads_ > 1 && np + nw >= opt_.parallel_min_contacts;
+    const bool parallel = threads_ > 1 && (step_on_team_ || !opt_.tune_threads) && np + nw >= opt_.parallel_min_contacts;
     if (!parallel) {
         // One thread: each contact adds its impulses to its two beads as soon
         // as they are known. Pairs are visited in index order, so every bead
@@ -761,7 +765,15 @@ SimulationResult Engine::run(const Progress& progress) {
                                          static_cast<double>(s + phase_steps[ph]) / total_steps, phase.name);
         for (std::int64_t k = 0; k < phase_steps[ph]; ++k) {
             if (need_rebuild_) rebuild();
-            step();
+            step_on_team_ = tuner_.threaded(s);
+            if (tuner_.probing()) {
+                const auto t0 = std::chrono::steady_clock::now();
+                step();
+                tuner_.record(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+            } else {
+                step();
+            }
+            res.team_steps += step_on_team_ || (threads_ > 1 && !opt_.tune_threads);
             ++s;
             res.particle_steps += active_count_;
             const double t = s * dt_;

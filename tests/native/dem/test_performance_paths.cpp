@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "dem/pair_kernel.hpp"
+#include "dem/thread_tuner.hpp"
 #include "dem_test_util.hpp"
 
 namespace tomodem {
@@ -53,6 +54,7 @@ TEST(FastPaths, ScatterAndGatherGiveTheSameBitsOnADischargingPack) {
     one.threads = 1;
     two.threads = 2;
     two.parallel_min_contacts = 0;  // force the stored-and-gathered path
+    two.tune_threads = false;
     const SimulationResult a = simulate(s, one, {}), b = simulate(s, two, {});
     ASSERT_GT(a.discharged_ids.size(), 0u);  // the case of interest: beads leave
     expect_same_bits(a, b);
@@ -71,6 +73,7 @@ TEST(FastPaths, VectorPairKernelGivesTheScalarBits) {
             SimulationOptions vec, sca;
             vec.threads = sca.threads = threads;
             vec.parallel_min_contacts = sca.parallel_min_contacts = 0;
+            vec.tune_threads = sca.tune_threads = false;
             sca.vector_kernel = false;
             const SimulationResult a = simulate(s, vec, {}), b = simulate(s, sca, {});
             ASSERT_GT(a.discharged_ids.size(), 0u);
@@ -122,6 +125,52 @@ TEST(FastPaths, OneFastBeadThroughAStillLatticeMissesNoContactWithAThinSkin) {
     }
     EXPECT_GT(moved, 1e4);  // um/s
     expect_same_bits(a, b);
+}
+
+}  // namespace
+}  // namespace tomodem
+
+namespace tomodem {
+namespace {
+
+// The tuner (dem/thread_tuner.hpp) keeps whichever path its probes timed
+// faster, and probes less often while the verdict holds.
+std::vector<bool> tuned_path(dem::ThreadTuner& t, std::int64_t steps, double serial_s, double team_s) {
+    std::vector<bool> on_team;
+    for (std::int64_t s = 0; s < steps; ++s) {
+        const bool team = t.threaded(s);
+        on_team.push_back(team);
+        if (t.probing()) t.record(team ? team_s : serial_s);
+    }
+    return on_team;
+}
+
+TEST(ThreadTuner, KeepsTheFasterPathAndProbesLessOftenWhileItHolds) {
+    dem::ThreadTuner slow_team(true);
+    const auto a = tuned_path(slow_team, 20000, 1e-4, 1e-3);
+    EXPECT_FALSE(slow_team.team());
+    const auto team_steps = std::count(a.begin(), a.end(), true);
+    EXPECT_GT(team_steps, 0);
+    EXPECT_LT(team_steps, 200);  // probes only: 16 steps each, periods 1000, 2000, 4000, ...
+    dem::ThreadTuner fast_team(true);
+    const auto b = tuned_path(fast_team, 20000, 1e-3, 1e-4);
+    EXPECT_TRUE(fast_team.team());
+    EXPECT_GT(std::count(b.begin(), b.end(), true), 19800);
+    dem::ThreadTuner off(false);
+    const auto c = tuned_path(off, 1000, 1e-3, 1e-4);
+    EXPECT_EQ(std::count(c.begin(), c.end(), true), 0);
+}
+
+TEST(ThreadTuner, TunedRunGivesTheBitsOfTheTeamRun) {
+    const Scene s = discharging_pack();
+    SimulationOptions tuned, team;
+    tuned.threads = team.threads = 2;
+    tuned.parallel_min_contacts = team.parallel_min_contacts = 0;
+    team.tune_threads = false;
+    const SimulationResult a = simulate(s, tuned, {}), b = simulate(s, team, {});
+    expect_same_bits(a, b);
+    EXPECT_EQ(b.team_steps, b.steps);
+    EXPECT_GT(a.team_steps, 0);
 }
 
 }  // namespace

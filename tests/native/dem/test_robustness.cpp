@@ -131,6 +131,7 @@ TEST(Robustness, SameSceneGivesSameBytesWithOneAndTwoThreads) {
         SimulationOptions opt;
         opt.threads = t;
         opt.parallel_min_contacts = 0;  // take the threaded path even for this small scene
+        opt.tune_threads = false;
         opt.energy_every_s = 2e-4;
         opt.observer.on_energy = [&](const EnergySample& e) {
             char line[200];

@@ -150,6 +150,7 @@ TEST(Outputs, SimulationWritesTheContractFilesIdenticallyWithOneAndTwoThreads) {
         SimulationOptions opt;
         opt.threads = t;
         opt.parallel_min_contacts = 0;
+        opt.tune_threads = false;
         const SimulationResult r = simulate_to_directory(s, dir.string(), opt);
         for (const auto& e : fs::recursive_directory_iterator(dir)) {
             if (e.is_regular_file()) files[t - 1][fs::relative(e.path(), dir).string()] = slurp(e.path());
