@@ -30,7 +30,9 @@ public:
         if (left_ > kProbe) serial_[2 * kProbe - left_] = seconds;
         else team_[kProbe - left_] = seconds;
         if (--left_ > 0) return;
-        const bool team = median(team_) < median(serial_);
+        // The team must win clearly: a tie goes to one thread, which leaves
+        // the other core to whatever else runs.
+        const bool team = median(team_) < 0.9 * median(serial_);
         period_ = team == use_team_ ? std::min(2 * period_, kMaxPeriod) : kFirstPeriod;
         use_team_ = team;
         next_probe_ = step_ + 2 * kProbe + period_;
