@@ -39,55 +39,99 @@ struct Geometry {
 
 inline double Phi(double u) { return 0.5 * std::erfc(-u / std::numbers::sqrt2); }
 
+// Phi(u) and the Gaussian g(u) = exp(-u^2/2) / sqrt(2 pi) from one exp: the
+// rational approximations of erf and erfc of Cephes ndtr.c (S. L. Moshier,
+// Cephes Math Library 2.2, BSD; as in SciPy), where erfc(x) = exp(-x^2) P/Q
+// shares g's exponential (x = |u| / sqrt 2, x^2 = u^2 / 2). Against
+// 0.5 std::erfc(-u / sqrt 2): absolute error of Phi below 3e-16, relative
+// below 2e-14 for |u| < 8 and 3e-13 for |u| < 40 (checked on a 1e-4 grid).
+struct PhiG {
+    double Phi, g;
+};
+inline PhiG phi_g(double u) {
+    const double e = std::exp(-0.5 * u * u);
+    const double x = u * (1.0 / std::numbers::sqrt2);
+    const double z = std::abs(x);
+    double phi;
+    if (z < 1.0) {
+        const double t = x * x;
+        const double num = (((9.60497373987051638749E0 * t + 9.00260197203842689217E1) * t + 2.23200534594684319226E3) * t +
+                            7.00332514112805075473E3) * t + 5.55923013010394962768E4;
+        const double den = ((((t + 3.35617141647503099647E1) * t + 5.21357949780152679795E2) * t + 4.59432382970980127987E3) * t +
+                            2.26290000613890934246E4) * t + 4.92673942608635921086E4;
+        phi = 0.5 + 0.5 * (x * num / den);
+    } else {
+        double ec;
+        if (z < 8.0) {
+            const double num = (((((((2.46196981473530512524E-10 * z + 5.64189564831068821977E-1) * z + 7.46321056442269912687E0) * z +
+                                    4.86371970985681366614E1) * z + 1.96520832956077098242E2) * z + 5.26445194995477358631E2) * z +
+                                 9.34528527171957607540E2) * z + 1.02755188689515710272E3) * z + 5.57535335369399327526E2;
+            const double den = (((((((z + 1.32281951154744992508E1) * z + 8.67072140885989742329E1) * z + 3.54937778887819891062E2) * z +
+                                   9.75708501743205489753E2) * z + 1.82390916687909736289E3) * z + 2.24633760818710981792E3) * z +
+                                1.65666309194161350182E3) * z + 5.57535340817727675546E2;
+            ec = e * num / den;
+        } else {
+            const double num = ((((5.64189583547755073984E-1 * z + 1.27536670759978104416E0) * z + 5.01905042251180477414E0) * z +
+                                 6.16021097993053585195E0) * z + 7.40974269950448939160E0) * z + 2.97886665372100240670E0;
+            const double den = (((((z + 2.26052863220117276590E0) * z + 9.39603524938001434673E0) * z + 1.20489539808096656605E1) * z +
+                                 1.70814450747565897222E1) * z + 9.60896809063285878198E0) * z + 3.36907645100081516050E0;
+            ec = e * num / den;
+        }
+        phi = x < 0 ? 0.5 * ec : 1.0 - 0.5 * ec;
+    }
+    return {phi, kInvSqrt2Pi * e};
+}
+
 // P and its derivatives for the shell (terms in R + rho dropped), and the
 // fringe basis F = -s^2 lap P = g(u) (s + R u) / rho (the phantom's and the
 // transport-of-intensity phase-contrast fringe) with its derivatives.
 struct Ball {
     double P, dR, drho, ds, F, dF_dR, dF_drho, dF_ds;
 };
-inline Ball ball(double rho, double R, double s) {
+inline Ball ball(double rho, double ir, double R, double s, double is) {
     Ball b;
-    const double u = (R - rho) / s;
-    const double g = kInvSqrt2Pi * std::exp(-0.5 * u * u);
-    const double k = 1.0 + s * u / rho;
-    b.P = Phi(u) - (s / rho) * g;
-    b.dR = g * k / s;
-    b.drho = -g * k / s + s * g / (rho * rho);
-    b.ds = -g * k * u / s - g / rho;
-    b.F = g * (s + R * u) / rho;
-    const double Fu = g * (R - u * (s + R * u)) / rho;
-    b.dF_dR = Fu / s + g * u / rho;
-    b.dF_drho = -Fu / s - b.F / rho;
-    b.dF_ds = -Fu * u / s + g / rho;
+    const double u = (R - rho) * is;
+    const PhiG pg = phi_g(u);
+    const double g = pg.g;
+    const double gir = g * ir;
+    const double gk_s = g * is + u * gir;  // g k / s, k = 1 + s u / rho
+    b.P = pg.Phi - s * gir;
+    b.dR = gk_s;
+    b.drho = -gk_s + s * gir * ir;
+    b.ds = -gk_s * u - gir;
+    const double su = s + R * u;
+    b.F = gir * su;
+    const double Fu = gir * (R - u * su);
+    b.dF_dR = Fu * is + u * gir;
+    b.dF_drho = -Fu * is - b.F * ir;
+    b.dF_ds = -Fu * u * is + gir;
     return b;
 }
-
-// The gray value model of one sample for fit p.
-inline double model(const Sample& q, const Fit& p, Ball* out_b = nullptr, double* out_rho = nullptr) {
-    const double dx = q.x - p.c[0], dy = q.y - p.c[1], dz = q.z - p.c[2];
-    const double rho = std::max(1e-9, std::sqrt(dx * dx + dy * dy + dz * dz));
-    const Ball b = ball(rho, p.R, p.s);
-    const double U = b.P + q.PN;
-    if (out_b) *out_b = b;
-    if (out_rho) *out_rho = rho;
-    return p.bout + (p.bin - p.bout) * U + p.f * b.F + q.FN;
+// P and F only (the neighbours' model).
+inline void ball_PF(double rho, double R, double s, double& P, double& F) {
+    const double ir = 1.0 / rho;
+    const double u = (R - rho) / s;
+    const PhiG pg = phi_g(u);
+    const double gir = pg.g * ir;
+    P = pg.Phi - s * gir;
+    F = gir * (s + R * u);
 }
 
 // Linear levels (b_in, b_out, f) for fixed geometry.
 void solve_levels(const std::vector<Sample>& S, Fit& p, bool fringe) {
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d r = Eigen::Vector3d::Zero();
+    double s00 = 0, s01 = 0, s02 = 0, s11 = 0, s12 = 0, s22 = 0, r0 = 0, r1 = 0, r2 = 0;
     for (const Sample& q : S) {
-        Ball b;
-        double rho;
-        Fit g = p;
-        g.bin = 1, g.bout = 0, g.f = 0;
-        model(q, g, &b, &rho);
-        const double U = b.P + q.PN;
-        const Eigen::Vector3d a(U, 1.0 - U, fringe ? b.F : 0.0);
-        A += a * a.transpose();
-        r += a * (q.v - q.FN);
+        const double dx = q.x - p.c[0], dy = q.y - p.c[1], dz = q.z - p.c[2];
+        const double rho = std::max(1e-9, std::sqrt(dx * dx + dy * dy + dz * dz));
+        double P, F;
+        ball_PF(rho, p.R, p.s, P, F);
+        const double a0 = P + q.PN, a1 = 1.0 - a0, a2 = fringe ? F : 0.0, v = q.v - q.FN;
+        s00 += a0 * a0, s01 += a0 * a1, s02 += a0 * a2, s11 += a1 * a1, s12 += a1 * a2, s22 += a2 * a2;
+        r0 += a0 * v, r1 += a1 * v, r2 += a2 * v;
     }
+    Eigen::Matrix3d A;
+    A << s00, s01, s02, s01, s11, s12, s02, s12, s22;
+    const Eigen::Vector3d r(r0, r1, r2);
     if (!fringe) A(2, 2) = 1.0;
     const Eigen::Vector3d x = A.ldlt().solve(r);
     if (x.allFinite()) {
@@ -98,14 +142,38 @@ void solve_levels(const std::vector<Sample>& S, Fit& p, bool fringe) {
 }
 
 // Robust Levenberg-Marquardt on (cx, cy, cz, R, s, f, b_in, b_out).
-// One model evaluation per sample for the Jacobian and one per trial step:
-// the residuals of an accepted trial are kept, so the Huber weights and the
-// cost of the next iteration need no further pass over the samples.
-Fit levenberg_marquardt(const std::vector<Sample>& S, Fit p, bool fringe, int max_iter) {
-    const int np = 8;
-    std::vector<double> res(S.size()), trial(S.size()), w(S.size(), 1.0), a(S.size());
-    auto residuals_into = [&](const Fit& f, std::vector<double>& out) {
-        for (std::size_t t = 0; t < S.size(); ++t) out[t] = S[t].v - model(S[t], f);
+// One model evaluation per sample and trial step: it yields the residual
+// and the Jacobian row, both kept when the step is accepted, so the Huber
+// weights, the cost and the normal equations of the next iteration need
+// no further model evaluation.
+Fit levenberg_marquardt(const std::vector<Sample>& S, Fit p, bool fringe, int max_iter, double step_tol_um) {
+    constexpr int np = 8;
+    const std::size_t n = S.size();
+    std::vector<double> res(n), trial(n), w(n, 1.0), a(n);
+    // Jacobians of p and of the trial, and w J (per-thread scratch, kept between calls)
+    thread_local std::vector<double> J, Jt, WJ;
+    J.resize(n * np), Jt.resize(n * np), WJ.resize(n * np);
+    // Residuals and Jacobian rows of fit f.
+    auto evaluate = [&](const Fit& f, std::vector<double>& r_out, std::vector<double>& J_out) {
+        const double A = f.bin - f.bout;
+        const double fr = f.f, is = 1.0 / f.s;
+        for (std::size_t t = 0; t < n; ++t) {
+            const Sample& q = S[t];
+            const double dx = q.x - f.c[0], dy = q.y - f.c[1], dz = q.z - f.c[2];
+            const double rho = std::max(1e-9, std::sqrt(dx * dx + dy * dy + dz * dz));
+            const double ir = 1.0 / rho;
+            const Ball b = ball(rho, ir, f.R, f.s, is);
+            const double U = b.P + q.PN;
+            r_out[t] = q.v - (f.bout + A * U + fr * b.F + q.FN);
+            const double dm = (A * b.drho + fr * b.dF_drho) * ir;
+            double* j = &J_out[t];  // parameter r at j[r * n]
+            j[0] = -dm * dx, j[n] = -dm * dy, j[2 * n] = -dm * dz;
+            j[3 * n] = A * b.dR + fr * b.dF_dR;
+            j[4 * n] = A * b.ds + fr * b.dF_ds;
+            j[5 * n] = fringe ? b.F : 0.0;
+            j[6 * n] = U;
+            j[7 * n] = 1.0 - U;
+        }
     };
     auto weighted_cost = [&](const std::vector<double>& r) {
         double ss = 0;
@@ -119,30 +187,36 @@ Fit levenberg_marquardt(const std::vector<Sample>& S, Fit p, bool fringe, int ma
         const double k = 2.0 * scale;  // Huber
         for (std::size_t t = 0; t < res.size(); ++t) w[t] = std::abs(res[t]) <= k ? 1.0 : k / std::abs(res[t]);
     };
-    residuals_into(p, res);
+    evaluate(p, res, J);
     update_weights();
     double cost = weighted_cost(res);
     double lambda = 1e-3;
     for (int it = 0; it < max_iter; ++it) {
-        Eigen::Matrix<double, 8, 8> H = Eigen::Matrix<double, 8, 8>::Zero();
-        Eigen::Matrix<double, 8, 1> g = Eigen::Matrix<double, 8, 1>::Zero();
-        const double A = p.bin - p.bout;
-        for (std::size_t t = 0; t < S.size(); ++t) {
-            const Sample& q = S[t];
-            Ball b;
-            double rho;
-            model(q, p, &b, &rho);
-            const double r = res[t];
-            const double dm_drho = A * b.drho + p.f * b.dF_drho;
-            const double e[3] = {(q.x - p.c[0]) / rho, (q.y - p.c[1]) / rho, (q.z - p.c[2]) / rho};
-            const double U = b.P + q.PN;
-            Eigen::Matrix<double, 8, 1> J;
-            J << -dm_drho * e[0], -dm_drho * e[1], -dm_drho * e[2], A * b.dR + p.f * b.dF_dR,
-                A * b.ds + p.f * b.dF_ds, fringe ? b.F : 0.0, U, 1.0 - U;
-            H.selfadjointView<Eigen::Lower>().rankUpdate(J, w[t]);
-            g += w[t] * r * J;
+        // Normal equations from the columns of J (stored by parameter):
+        // dot products with four partial sums, in a fixed order.
+        for (int r = 0; r < np; ++r) {
+            const double* jr = &J[r * n];
+            double* wr = &WJ[r * n];
+            for (std::size_t t = 0; t < n; ++t) wr[t] = w[t] * jr[t];
         }
-        H = H.selfadjointView<Eigen::Lower>();
+        auto dot = [n](const double* x, const double* y) {
+            double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+            std::size_t t = 0;
+            for (; t + 4 <= n; t += 4) {
+                s0 += x[t] * y[t];
+                s1 += x[t + 1] * y[t + 1];
+                s2 += x[t + 2] * y[t + 2];
+                s3 += x[t + 3] * y[t + 3];
+            }
+            for (; t < n; ++t) s0 += x[t] * y[t];
+            return (s0 + s1) + (s2 + s3);
+        };
+        Eigen::Matrix<double, 8, 8> H;
+        Eigen::Matrix<double, 8, 1> g;
+        for (int r = 0; r < np; ++r) {
+            g(r) = dot(&WJ[r * n], res.data());
+            for (int c = 0; c <= r; ++c) H(r, c) = H(c, r) = dot(&WJ[r * n], &J[c * n]);
+        }
         if (!fringe) H(5, 5) = 1.0, g(5) = 0.0;
         bool improved = false, converged = false;
         for (int tries = 0; tries < 8 && !improved; ++tries) {
@@ -150,26 +224,27 @@ Fit levenberg_marquardt(const std::vector<Sample>& S, Fit p, bool fringe, int ma
             for (int c = 0; c < np; ++c) Hd(c, c) += lambda * std::max(H(c, c), 1e-12);
             const Eigen::Matrix<double, 8, 1> dlt = Hd.ldlt().solve(g);
             if (!dlt.allFinite()) return p;
-            Fit n = p;
-            n.c[0] += dlt(0), n.c[1] += dlt(1), n.c[2] += dlt(2);
-            n.R += dlt(3);
-            n.s += dlt(4);
-            n.f += dlt(5);
-            n.bin += dlt(6);
-            n.bout += dlt(7);
-            if (!(n.R > 0) || !(n.s > 0)) {
+            Fit nf = p;
+            nf.c[0] += dlt(0), nf.c[1] += dlt(1), nf.c[2] += dlt(2);
+            nf.R += dlt(3);
+            nf.s += dlt(4);
+            nf.f += dlt(5);
+            nf.bin += dlt(6);
+            nf.bout += dlt(7);
+            if (!(nf.R > 0) || !(nf.s > 0)) {
                 lambda *= 4;
                 continue;
             }
-            residuals_into(n, trial);
+            evaluate(nf, trial, Jt);
             const double nc = weighted_cost(trial);
             if (nc < cost) {
                 const double step = std::sqrt(dlt(0) * dlt(0) + dlt(1) * dlt(1) + dlt(2) * dlt(2) + dlt(3) * dlt(3));
-                p = n;
+                p = nf;
                 res.swap(trial);
+                J.swap(Jt);
                 lambda = std::max(1e-7, lambda / 3);
                 improved = true;
-                converged = step < 1e-4 * p.R;  // 1e-4 of the radius
+                converged = step < std::max(step_tol_um, 1e-4 * p.R);  // 1e-4 of the radius at least
             } else {
                 lambda *= 4;
             }
@@ -225,12 +300,30 @@ std::vector<Sample> gather(const At& at, const Geometry& G, const Fit& p, double
     const std::size_t stride = std::max<std::size_t>(1, (total + max_samples - 1) / max_samples);
     std::vector<Sample> S;
     S.reserve(total / stride + 1);
-    std::size_t counter = 0;
+    // Neighbours that can reach a row (their reach R + 6 s), with the x
+    // interval of the row they can reach; the exact test is per sample.
+    struct Near { const Fit* n; double xlo, xhi; };
+    std::vector<Near> near;
+    near.reserve(nbrs.size());
+    std::size_t skip = 0;  // samples to skip before the next kept one (counter % stride)
     for (const Run& r : runs) {
-        for (std::ptrdiff_t i = r.a; i <= r.b; ++i, ++counter) {
-            if (counter % stride) continue;
+        const double y = (r.j + 0.5) * sp.y, z = (r.k + 0.5) * sp.z;
+        near.clear();
+        for (const Fit* n : nbrs) {
+            const double dy = y - n->c[1], dz = z - n->c[2], reach = n->R + 6 * n->s;
+            const double q2 = reach * reach - (dy * dy + dz * dz);
+            if (!(q2 >= -1e-9 * reach * reach)) continue;
+            const double h = std::sqrt(std::max(0.0, q2)) + 1e-6 * reach;  // a hair wide: the exact test decides
+            near.push_back({n, n->c[0] - h, n->c[0] + h});
+        }
+        for (std::ptrdiff_t i = r.a; i <= r.b; ++i) {
+            if (skip) {
+                --skip;
+                continue;
+            }
+            skip = stride - 1;
             Sample q;
-            q.x = (i + 0.5) * sp.x, q.y = (r.j + 0.5) * sp.y, q.z = (r.k + 0.5) * sp.z;
+            q.x = (i + 0.5) * sp.x, q.y = y, q.z = z;
             if (cont) {
                 const auto& a = cont->axis_point_um;
                 const auto& u = cont->axis_dir;
@@ -243,13 +336,16 @@ std::vector<Sample> gather(const At& at, const Geometry& G, const Fit& p, double
             q.v = at(static_cast<std::size_t>(i), static_cast<std::size_t>(r.j), static_cast<std::size_t>(r.k));
             q.PN = 0.0;
             q.FN = 0.0;
-            for (const Fit* n : nbrs) {
+            for (const Near& nn : near) {
+                if (q.x < nn.xlo || q.x > nn.xhi) continue;
+                const Fit* n = nn.n;
                 const double dx = q.x - n->c[0], dy = q.y - n->c[1], dz = q.z - n->c[2];
                 const double rho = std::sqrt(dx * dx + dy * dy + dz * dz);
                 if (rho > n->R + 6 * n->s || rho < 1e-9) continue;
-                const Ball b = ball(rho, n->R, n->s);
-                q.PN += b.P;
-                q.FN += n->f * b.F;
+                double P, F;
+                ball_PF(rho, n->R, n->s, P, F);
+                q.PN += P;
+                q.FN += n->f * F;
             }
             S.push_back(q);
         }
@@ -263,18 +359,32 @@ struct Job {
     double voxel;  // smallest voxel size
 };
 
-// One bead, one round: two shells, the second about the first fit.
+// One bead, one round: shells re-centred on the fit (see early below).
 template <class At>
-Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector<const Fit*>& nbrs) {
+Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector<const Fit*>& nbrs, bool last) {
     const RefineOptions& o = *job.opt;
     const double w0 = o.shell_um > 0 ? o.shell_um : 3.0 * job.voxel + 1.5 * std::max(job.voxel, o.detection_voxel_um);
     const double margin = o.wall_margin_um >= 0 ? o.wall_margin_um : 3.0 * job.voxel;
     // A start that is already a fit (a later round: only the neighbours'
     // model changed) needs no wide first shell and may stop after one pass.
     const bool refit = start.ok;
+    // A round with a later one (detected at full resolution, where the start
+    // is within a voxel or so) only needs a start for that round and the
+    // neighbours' model: one shell once the fit is plausible (the later round
+    // re-centres its shell until the fit stops moving) and a looser LM stop.
+    // Detected at a coarser scale, every round re-centres as before.
+    const bool early = !last && o.detection_voxel_um <= 1.5 * job.voxel;
     Fit p = start;
     p.ok = false;
     double w = refit ? std::max(3.0 * job.voxel, 3.5 * p.s) : std::max(w0, 2.5 * p.s);
+    // Plausibility: the edge must be glass over air and the fit near the start.
+    auto plausible = [&](const Fit& f) {
+        const double shift = std::sqrt((f.c[0] - start.c[0]) * (f.c[0] - start.c[0]) +
+                                       (f.c[1] - start.c[1]) * (f.c[1] - start.c[1]) +
+                                       (f.c[2] - start.c[2]) * (f.c[2] - start.c[2]));
+        return f.ok && f.bin > f.bout && f.s > 0.15 * job.voxel && f.s < 0.5 * start.R &&
+               std::abs(f.R - start.R) < 0.35 * start.R + w0 && shift < 0.35 * start.R + w0;
+    };
     // Shells re-centred on the last fit until it stops moving (a bad cut at
     // the detection scale can start the fit a voxel or more off).
     for (int pass = 0; pass < 4; ++pass) {
@@ -282,20 +392,16 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
         if (S.size() < 50) return start;
         if (pass == 0) solve_levels(S, p, o.fringe);
         const Fit before = p;
-        p = levenberg_marquardt(S, p, o.fringe, 20);
+        p = levenberg_marquardt(S, p, o.fringe, 20, early ? 0.01 * job.voxel : 0.0);
         w = std::max(3.0 * job.voxel, 3.5 * p.s);
         const double moved = std::sqrt((p.c[0] - before.c[0]) * (p.c[0] - before.c[0]) +
                                        (p.c[1] - before.c[1]) * (p.c[1] - before.c[1]) +
                                        (p.c[2] - before.c[2]) * (p.c[2] - before.c[2])) +
                              std::abs(p.R - before.R);
         if ((pass >= 1 || refit) && moved < 0.05 * job.voxel) break;
+        if (early && !refit && plausible(p)) break;
     }
-    // Plausibility: the edge must be glass over air and the fit near the start.
-    const double shift = std::sqrt((p.c[0] - start.c[0]) * (p.c[0] - start.c[0]) +
-                                   (p.c[1] - start.c[1]) * (p.c[1] - start.c[1]) +
-                                   (p.c[2] - start.c[2]) * (p.c[2] - start.c[2]));
-    const bool ok = p.ok && p.bin > p.bout && p.s > 0.15 * job.voxel && p.s < 0.5 * start.R &&
-                    std::abs(p.R - start.R) < 0.35 * start.R + w0 && shift < 0.35 * start.R + w0;
+    const bool ok = plausible(p);
     if (!ok) {
         Fit f = start;
         f.ok = false;
@@ -306,14 +412,14 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
 
 template <class At>
 void refine_round(const At& at, const Job& job, const std::vector<std::size_t>& which, const std::vector<Fit>& prev,
-                  std::vector<Fit>& next, const std::vector<std::vector<std::size_t>>& nbr_of, int threads) {
+                  std::vector<Fit>& next, const std::vector<std::vector<std::size_t>>& nbr_of, int threads, bool last) {
     const auto n = static_cast<std::ptrdiff_t>(which.size());
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (std::ptrdiff_t t = 0; t < n; ++t) {
         const std::size_t b = which[t];
         std::vector<const Fit*> nb;
         for (std::size_t j : nbr_of[b]) nb.push_back(&prev[j]);
-        next[b] = refine_one(at, job, prev[b], nb);
+        next[b] = refine_one(at, job, prev[b], nb, last);
     }
 }
 
@@ -409,12 +515,12 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
     const int threads = opt.threads > 0 ? opt.threads : 0;
     for (int r = 0; r < std::max(1, opt.rounds); ++r) {
         std::vector<Fit> next(beads.size());
-        if (threads > 0) refine_round(at, job, all, cur, next, nbr, threads);
+        if (threads > 0) refine_round(at, job, all, cur, next, nbr, threads, r + 1 == std::max(1, opt.rounds));
         else {
 #ifdef _OPENMP
-            refine_round(at, job, all, cur, next, nbr, omp_get_max_threads());
+            refine_round(at, job, all, cur, next, nbr, omp_get_max_threads(), r + 1 == std::max(1, opt.rounds));
 #else
-            refine_round(at, job, all, cur, next, nbr, 1);
+            refine_round(at, job, all, cur, next, nbr, 1, r + 1 == std::max(1, opt.rounds));
 #endif
         }
         // A failed fit keeps its previous values for the neighbours' model.
@@ -504,7 +610,7 @@ RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spac
             }
             job.G.k_begin = k0;
             job.G.k_end = k1;
-            refine_round(at, job, batch, cur, next, nbr, threads);
+            refine_round(at, job, batch, cur, next, nbr, threads, r + 1 == rounds);
             progress.report((r + double(pos) / double(order.size())) / rounds);
         }
         for (std::size_t b = 0; b < beads.size(); ++b)

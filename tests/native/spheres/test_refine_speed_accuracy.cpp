@@ -1,0 +1,170 @@
+// Accuracy of the sub-voxel refinement (refine_beads) after its speed-up
+// (one exponential for Phi and g, stored Jacobians, a single first-round
+// shell at full-resolution detection): centre and radius against the truth
+// of synthetic packings, failures, and the same bytes on 1 and 2 threads.
+// No timings here (bench/ and docs/detection.md hold those).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "spheres/synthetic.hpp"
+#include "tomodem/segment.hpp"
+#include "tomodem/spheres.hpp"
+
+namespace tomodem {
+namespace {
+
+using testing::render;
+using testing::SynthBead;
+using testing::SynthOptions;
+
+struct Score {
+    int found = 0, missed = 0;
+    double sc = 0, sr = 0, br = 0;  // sums of squared centre / radius errors, radius bias (voxels)
+};
+
+void score(const std::vector<SynthBead>& truth, const BeadList& got, Score& s) {
+    for (const auto& t : truth) {
+        double bd = 1e30;
+        const Bead* best = nullptr;
+        for (const Bead& g : got) {
+            const double d = std::hypot(g.centre_um[0] - t.x, g.centre_um[1] - t.y, g.centre_um[2] - t.z);
+            if (d < bd) bd = d, best = &g;
+        }
+        if (!best || bd > 0.5 * t.r) {
+            ++s.missed;
+            continue;
+        }
+        ++s.found;
+        const double dr = best->radius_um - t.r;
+        s.sc += bd * bd, s.sr += dr * dr, s.br += dr;
+    }
+}
+
+// 2 x 2 x 2 touching beads of radius ~r with a random jitter.
+std::vector<SynthBead> lattice(double r, double gap, std::size_t n, unsigned seed) {
+    std::vector<SynthBead> b;
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> U(-0.5, 0.5);
+    const double step = 2 * r + gap;
+    for (int k = 0; k < 2; ++k)
+        for (int j = 0; j < 2; ++j)
+            for (int i = 0; i < 2; ++i)
+                b.push_back({n / 2.0 + (i - 0.5) * step + U(rng), n / 2.0 + (j - 0.5) * step + U(rng),
+                             n / 2.0 + (k - 0.5) * step + U(rng), r + 0.6 * U(rng)});
+    return b;
+}
+
+struct Pooled {
+    double rms_c, rms_r, bias_r;
+    int found, missed;
+    std::size_t failed;
+};
+
+Pooled run_lattices(int downsample, double fringe) {
+    Score s;
+    std::size_t failed = 0;
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+        SynthOptions o;
+        o.nx = o.ny = o.nz = 48;
+        o.fringe = fringe;
+        o.seed = 100 + seed;
+        const auto truth = lattice(9.5, 0.3, 48, seed);
+        SegmentOptions so;
+        so.downsample = downsample;
+        so.threads = 1;
+        const auto r = segment_volume(render(truth, o), so);
+        score(truth, r.beads, s);
+        failed += r.report.refine.failed;
+    }
+    Pooled p{std::sqrt(s.sc / std::max(1, s.found)), std::sqrt(s.sr / std::max(1, s.found)), s.br / std::max(1, s.found),
+             s.found, s.missed, failed};
+    std::printf("K %d fringe %.0f: found %d missed %d failed %zu | centre rms %.4f | radius rms %.4f bias %+.4f (voxels)\n",
+                downsample, fringe, p.found, p.missed, p.failed, p.rms_c, p.rms_r, p.bias_r);
+    return p;
+}
+
+// 32 beads of radius 9.5 at noise 14 on a contrast of 15 with a fringe of 18
+// (docs/detection.md: 0.034 voxel centre RMS on one such lattice).
+TEST(RefineAccuracy, TouchingLatticesWithFringeAtFullResolution) {
+    const Pooled p = run_lattices(1, 18);
+    EXPECT_EQ(p.found, 32);
+    EXPECT_EQ(p.failed, 0u);
+    EXPECT_LT(p.rms_c, 0.06);
+    EXPECT_LT(p.rms_r, 0.04);
+    EXPECT_LT(std::abs(p.bias_r), 0.03);
+}
+
+TEST(RefineAccuracy, TouchingLatticesWithFringeDetectedAtHalfScale) {
+    const Pooled p = run_lattices(2, 18);
+    EXPECT_EQ(p.found, 32);
+    EXPECT_EQ(p.failed, 0u);
+    EXPECT_LT(p.rms_c, 0.06);
+    EXPECT_LT(p.rms_r, 0.04);
+    EXPECT_LT(std::abs(p.bias_r), 0.03);
+}
+
+TEST(RefineAccuracy, TouchingLatticesWithoutFringe) {
+    const Pooled p = run_lattices(1, 0);
+    EXPECT_EQ(p.found, 32);
+    EXPECT_EQ(p.failed, 0u);
+    EXPECT_LT(p.rms_c, 0.2);
+    EXPECT_LT(p.rms_r, 0.15);
+    EXPECT_LT(std::abs(p.bias_r), 0.1);
+}
+
+// Without noise the model (its erfc, its curvature term) must give back an
+// isolated blurred ball to a few thousandths of a voxel.
+TEST(RefineAccuracy, NoiselessIsolatedBallIsRecoveredExactly) {
+    SynthOptions o;
+    o.nx = o.ny = o.nz = 40;
+    o.noise = 0;
+    o.supersample = 8;
+    const std::vector<SynthBead> truth = {{20.3, 19.6, 20.1, 10.2}};
+    const auto g = render(truth, o);
+    BeadList beads(1);
+    beads[0].id = 1;
+    beads[0].centre_um = {20.9, 19.0, 20.6};  // half a voxel and more off
+    beads[0].radius_um = 9.6;
+    RefineOptions ro;
+    ro.threads = 1;
+    const auto rep = refine_beads(g, beads, ro);
+    ASSERT_EQ(rep.refined, 1u);
+    const double dc = std::hypot(beads[0].centre_um[0] - 20.3, beads[0].centre_um[1] - 19.6, beads[0].centre_um[2] - 20.1);
+    const double dr = beads[0].radius_um - 10.2;
+    std::printf("noiseless: centre error %.5f radius error %+.5f (voxels)\n", dc, dr);
+    EXPECT_LT(dc, 0.005);
+    EXPECT_LT(std::abs(dr), 0.03);
+}
+
+TEST(RefineAccuracy, SameBytesOnOneAndTwoThreads) {
+    SynthOptions o;
+    o.nx = o.ny = o.nz = 48;
+    o.fringe = 18;
+    const auto truth = lattice(9.5, 0.3, 48, 3);
+    const auto g = render(truth, o);
+    BeadList start;
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+        Bead b;
+        b.id = static_cast<std::int64_t>(i + 1);
+        b.centre_um = {truth[i].x + 0.4, truth[i].y - 0.3, truth[i].z + 0.2};
+        b.radius_um = truth[i].r - 0.3;
+        start.push_back(b);
+    }
+    BeadList a = start, b = start;
+    RefineOptions o1, o2;
+    o1.threads = 1;
+    o2.threads = 2;
+    refine_beads(g, a, o1);
+    refine_beads(g, b, o2);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].centre_um, b[i].centre_um);
+        EXPECT_EQ(a[i].radius_um, b[i].radius_um);
+        EXPECT_EQ(a[i].quality, b[i].quality);
+    }
+}
+
+}  // namespace
+}  // namespace tomodem
