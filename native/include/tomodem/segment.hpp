@@ -74,6 +74,7 @@ struct SegmentReport {
     RefineReport refine;
     std::size_t beads = 0;
     std::size_t overlap_dropped = 0;  // fragments removed after the fit (drop_overlapping_beads)
+    std::size_t splashes_dropped = 0; // small regions that are not glass, removed after refinement (drop_splashes)
     std::vector<StageRecord> stages;
     double wall_s = 0, peak_rss_mb = 0;
     double detection_radius_vox = 0;  // estimated bead radius in voxels at the detection scale

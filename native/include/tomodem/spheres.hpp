@@ -106,6 +106,16 @@ SphereFitResult fit_spheres(LabelVolume& labels, const Volume<float>& dist, cons
 // Returns the number removed; the order of the others is kept.
 std::size_t drop_overlapping_beads(BeadList& beads, double max_overlap = 0.25);
 
+struct RefineReport;
+// Removes the regions that are neither bead-sized nor glass: a radius far
+// below the list's own distribution (under median - 4 robust sigma) and an
+// edge that is not a glass bead's, since the refinement found none or found
+// the inside brighter than glass by more than 0.4 of the glass/void
+// contrast (a splash, or blurred bright debris, reads as a small bright
+// ball). A small glass bead refines to the glass level and stays. Needs the
+// per-bead levels of refine_beads (same order as beads); returns the count.
+std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double glass_level, double void_level);
+
 struct RefineOptions {
     double shell_um = -1;          // half-width of the first shell; < 0: 3 voxels + 1.5 x detection voxel
     double detection_voxel_um = 0; // voxel size the beads were detected at (sets the first shell)
@@ -124,6 +134,9 @@ struct RefineReport {
     double mean_shift_um = 0, mean_dr_um = 0;  // last round, refined beads
     double mean_sigma_um = 0, mean_fringe = 0, mean_contrast = 0;
     std::size_t slabs_read = 0;
+    // Per bead, in list order: the fitted gray levels inside and outside its
+    // edge (b_in, b_out of the model); NaN where the fit failed.
+    std::vector<double> interior_level, exterior_level;
 };
 
 // Refines beads in place (centre, radius, quality = 1 / (1 + rms residual / contrast)).

@@ -524,4 +524,29 @@ std::size_t drop_overlapping_beads(BeadList& beads, double max_overlap) {
     return n;
 }
 
+std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double glass_level, double void_level) {
+    const std::size_t n = beads.size();
+    const double contrast = glass_level - void_level;
+    if (n < 10 || refined.interior_level.size() != n || !(contrast > 0)) return 0;
+    std::vector<double> r(n);
+    for (std::size_t b = 0; b < n; ++b) r[b] = beads[b].radius_um;
+    std::nth_element(r.begin(), r.begin() + n / 2, r.end());
+    const double median = r[n / 2];
+    for (double& v : r) v = std::abs(v - median);
+    std::nth_element(r.begin(), r.begin() + n / 2, r.end());
+    const double sigma = 1.4826 * r[n / 2];
+    const double small = median - 4.0 * sigma;
+    BeadList kept;
+    kept.reserve(n);
+    for (std::size_t b = 0; b < n; ++b) {
+        const double in = refined.interior_level[b];
+        const bool glass_edge = std::isfinite(in) && in - glass_level <= 0.4 * contrast;
+        if (beads[b].radius_um < small && !glass_edge) continue;
+        kept.push_back(beads[b]);
+    }
+    const std::size_t dropped = n - kept.size();
+    beads = std::move(kept);
+    return dropped;
+}
+
 }  // namespace tomodem

@@ -2,6 +2,7 @@
 // tomodem/spheres.hpp.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <numeric>
 
@@ -460,6 +461,8 @@ Fit start_of(const Bead& b, double sigma) {
 
 RefineReport finish(BeadList& beads, const std::vector<Fit>& start, const std::vector<Fit>& fits) {
     RefineReport rep;
+    rep.interior_level.assign(beads.size(), std::numeric_limits<double>::quiet_NaN());
+    rep.exterior_level = rep.interior_level;
     for (std::size_t b = 0; b < beads.size(); ++b) {
         const Fit& f = fits[b];
         if (!f.ok) {
@@ -467,6 +470,7 @@ RefineReport finish(BeadList& beads, const std::vector<Fit>& start, const std::v
             continue;
         }
         ++rep.refined;
+        rep.interior_level[b] = f.bin, rep.exterior_level[b] = f.bout;
         rep.mean_shift_um += std::hypot(f.c[0] - start[b].c[0], f.c[1] - start[b].c[1], f.c[2] - start[b].c[2]);
         rep.mean_dr_um += f.R - start[b].R;
         rep.mean_sigma_um += f.s;

@@ -215,8 +215,12 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
     }
     // Bead ids are still the fit's labels here (1..n).
     const std::size_t fitted = res.beads.size();
+    if (rep.refined) {
+        rep.splashes_dropped = drop_splashes(res.beads, rep.refine, pre.report.levels.glass_level,
+                                             pre.report.levels.void_level);
+    }
     rep.overlap_dropped = drop_overlapping_beads(res.beads, opt.max_overlap);
-    if (rep.overlap_dropped && res.labels.size()) {
+    if ((rep.overlap_dropped || rep.splashes_dropped) && res.labels.size()) {
         std::vector<std::uint32_t> to(fitted + 1, 0);
         for (std::size_t b = 0; b < res.beads.size(); ++b)
             if (res.beads[b].id >= 1 && std::size_t(res.beads[b].id) <= fitted) to[res.beads[b].id] = std::uint32_t(b + 1);
@@ -430,6 +434,7 @@ nlohmann::json to_json(const SegmentReport& r) {
     j["counts"] = to_json(r.fit);
     j["counts"]["found"] = r.beads;
     j["counts"]["dropped_overlapping"] = r.overlap_dropped;
+    j["counts"]["dropped_splashes"] = r.splashes_dropped;
     j["refined"] = r.refined;
     if (r.refined) j["refine"] = to_json(r.refine);
     json st = json::array();

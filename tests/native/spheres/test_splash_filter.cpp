@@ -1,0 +1,69 @@
+// drop_splashes (tomodem/spheres.hpp): a region far smaller than the list's
+// beads whose refined edge is not a glass bead's goes; small glass beads and
+// bright bead-sized beads stay.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "tomodem/spheres.hpp"
+
+namespace tomodem {
+namespace {
+
+constexpr double kGlass = 160.0, kVoid = 145.0, kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct Listed {
+    BeadList beads;
+    RefineReport refined;
+    void add(std::int64_t id, double r, double interior) {
+        Bead b;
+        b.id = id;
+        b.radius_um = r;
+        b.centre_um = {double(id) * 1000.0, 0.0, 0.0};
+        beads.push_back(b);
+        refined.interior_level.push_back(interior);
+        refined.exterior_level.push_back(kVoid);
+    }
+};
+
+bool has(const BeadList& beads, std::int64_t id) {
+    for (const Bead& b : beads)
+        if (b.id == id) return true;
+    return false;
+}
+
+TEST(SplashFilter, DropsSmallRegionsWithoutAGlassEdgeOnly) {
+    Listed l;
+    for (int k = 0; k < 100; ++k) l.add(k + 1, 275.0 + 27.0 * std::sin(0.7 * k), kGlass + 0.5 * std::cos(k));
+    l.add(201, 120.0, kNaN);           // small, refinement found no edge: noise or debris
+    l.add(202, 130.0, kGlass + 20.0);  // small and brighter than glass: a splash
+    l.add(203, 125.0, kGlass + 1.0);   // small glass bead: stays
+    l.add(204, 280.0, kGlass + 30.0);  // bead-sized with a splash on it: stays
+    l.add(205, 270.0, kNaN);           // bead-sized whose refinement failed: stays
+    const std::size_t dropped = drop_splashes(l.beads, l.refined, kGlass, kVoid);
+    EXPECT_EQ(dropped, 2u);
+    EXPECT_FALSE(has(l.beads, 201));
+    EXPECT_FALSE(has(l.beads, 202));
+    EXPECT_TRUE(has(l.beads, 203));
+    EXPECT_TRUE(has(l.beads, 204));
+    EXPECT_TRUE(has(l.beads, 205));
+    EXPECT_EQ(l.beads.size(), 103u);
+}
+
+TEST(SplashFilter, LeavesShortListsAndMissingLevelsAlone) {
+    Listed l;
+    for (int k = 0; k < 5; ++k) l.add(k + 1, 275.0, kGlass);
+    l.add(6, 50.0, kNaN);
+    EXPECT_EQ(drop_splashes(l.beads, l.refined, kGlass, kVoid), 0u);  // too few beads for a distribution
+    Listed m;
+    for (int k = 0; k < 50; ++k) m.add(k + 1, 275.0 + k % 7, kGlass);
+    m.add(99, 50.0, kNaN);
+    RefineReport none;  // not refined: no levels
+    EXPECT_EQ(drop_splashes(m.beads, none, kGlass, kVoid), 0u);
+    EXPECT_EQ(drop_splashes(m.beads, m.refined, kGlass, kGlass), 0u);  // no contrast: nothing to judge by
+    EXPECT_EQ(drop_splashes(m.beads, m.refined, kGlass, kVoid), 1u);
+}
+
+}  // namespace
+}  // namespace tomodem
