@@ -86,33 +86,27 @@ Pooled run_lattices(int downsample, double fringe) {
     return p;
 }
 
+// Every lattice bead found and refined, errors (voxels) under the limits.
+void expect_all_found_within(const Pooled& p, double rms_c, double rms_r, double bias_r) {
+    EXPECT_EQ(p.found, 32);
+    EXPECT_EQ(p.failed, 0u);
+    EXPECT_LT(p.rms_c, rms_c);
+    EXPECT_LT(p.rms_r, rms_r);
+    EXPECT_LT(std::abs(p.bias_r), bias_r);
+}
+
 // 32 beads of radius 9.5 at noise 14 on a contrast of 15 with a fringe of 18
 // (docs/detection.md: 0.034 voxel centre RMS on one such lattice).
 TEST(RefineAccuracy, TouchingLatticesWithFringeAtFullResolution) {
-    const Pooled p = run_lattices(1, 18);
-    EXPECT_EQ(p.found, 32);
-    EXPECT_EQ(p.failed, 0u);
-    EXPECT_LT(p.rms_c, 0.06);
-    EXPECT_LT(p.rms_r, 0.04);
-    EXPECT_LT(std::abs(p.bias_r), 0.03);
+    expect_all_found_within(run_lattices(1, 18), 0.06, 0.04, 0.03);
 }
 
 TEST(RefineAccuracy, TouchingLatticesWithFringeDetectedAtHalfScale) {
-    const Pooled p = run_lattices(2, 18);
-    EXPECT_EQ(p.found, 32);
-    EXPECT_EQ(p.failed, 0u);
-    EXPECT_LT(p.rms_c, 0.06);
-    EXPECT_LT(p.rms_r, 0.04);
-    EXPECT_LT(std::abs(p.bias_r), 0.03);
+    expect_all_found_within(run_lattices(2, 18), 0.06, 0.04, 0.03);
 }
 
 TEST(RefineAccuracy, TouchingLatticesWithoutFringe) {
-    const Pooled p = run_lattices(1, 0);
-    EXPECT_EQ(p.found, 32);
-    EXPECT_EQ(p.failed, 0u);
-    EXPECT_LT(p.rms_c, 0.2);
-    EXPECT_LT(p.rms_r, 0.15);
-    EXPECT_LT(std::abs(p.bias_r), 0.1);
+    expect_all_found_within(run_lattices(1, 0), 0.2, 0.15, 0.1);
 }
 
 // Without noise the model (its erfc, its curvature term) must give back an
