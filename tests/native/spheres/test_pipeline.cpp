@@ -13,6 +13,7 @@ namespace tomodem {
 namespace {
 
 using testing::render;
+using testing::touching_lattice;
 using testing::SynthBead;
 using testing::SynthOptions;
 
@@ -57,25 +58,11 @@ Match match(const std::vector<SynthBead>& truth, const BeadList& got, double vox
     return m;
 }
 
-// A small packing: a 2 x 2 x 2 lattice of touching beads of radius ~9 voxels.
-std::vector<SynthBead> lattice(double r, double gap, std::size_t n, double jitter_seed = 1) {
-    std::vector<SynthBead> b;
-    std::mt19937 rng(static_cast<unsigned>(jitter_seed));
-    std::uniform_real_distribution<double> U(-0.5, 0.5);
-    const double step = 2 * r + gap;
-    for (int k = 0; k < 2; ++k)
-        for (int j = 0; j < 2; ++j)
-            for (int i = 0; i < 2; ++i)
-                b.push_back({n / 2.0 + (i - 0.5) * step + U(rng), n / 2.0 + (j - 0.5) * step + U(rng),
-                             n / 2.0 + (k - 0.5) * step + U(rng), r + 0.6 * U(rng)});
-    return b;
-}
-
 TEST(Segment, FindsEveryBeadOfATouchingLatticeAtPaperNoise) {
     SynthOptions o;
     o.nx = o.ny = o.nz = 48;
     o.fringe = 18;
-    const auto truth = lattice(9.5, 0.3, 48);
+    const auto truth = touching_lattice(9.5, 0.3, 48);
     const auto g = render(truth, o);
     SegmentOptions so;
     const auto r = segment_volume(g, so);
@@ -212,7 +199,7 @@ TEST(Segment, OneSliceVolumeIsRefusedWithAClearMessage) {
 TEST(Segment, SixteenBitInputGivesTheSameBeads) {
     SynthOptions o;
     o.nx = o.ny = o.nz = 44;
-    const auto truth = lattice(9, 0.4, 44, 3);
+    const auto truth = touching_lattice(9, 0.4, 44, 3);
     const auto g = render(truth, o);
     Volume<uint16_t> g16(g.dims(), Spacing{4, 4, 4});
     for (std::size_t p = 0; p < g.size(); ++p)
@@ -228,7 +215,7 @@ TEST(Segment, SixteenBitInputGivesTheSameBeads) {
 TEST(Segment, SameBeadsWithOneOrTwoThreadsAndWithoutRefinementOnlyCoarser) {
     SynthOptions o;
     o.nx = o.ny = o.nz = 44;
-    const auto truth = lattice(9, 0.4, 44, 5);
+    const auto truth = touching_lattice(9, 0.4, 44, 5);
     const auto g = render(truth, o);
     SegmentOptions a, b, c;
     a.threads = 1;
@@ -250,7 +237,7 @@ TEST(Segment, DownsampledDetectionRefinedAtFullResolution) {
     SynthOptions o;
     o.nx = o.ny = o.nz = 48;
     o.fringe = 18;
-    const auto truth = lattice(10, 0.3, 48, 9);
+    const auto truth = touching_lattice(10, 0.3, 48, 9);
     SegmentOptions so;
     so.downsample = 2;
     const auto r = run(render(truth, o), so);
@@ -265,7 +252,7 @@ TEST(Segment, DownsampledDetectionRefinedAtFullResolution) {
 TEST(Segment, ReportHoldsCountsEstimatesAndStages) {
     SynthOptions o;
     o.nx = o.ny = o.nz = 40;
-    const auto r = run(render(lattice(8.5, 0.5, 40), o));
+    const auto r = run(render(touching_lattice(8.5, 0.5, 40), o));
     const auto j = to_json(r.report);
     EXPECT_EQ(j["counts"]["found"], r.beads.size());
     for (const char* k : {"noise_sigma_gray", "denoise_sigma_um", "threshold_gray", "bead_radius_um", "watershed_h_um"})
@@ -289,7 +276,7 @@ TEST(Segment, WarnsWhenBeadsAreSmallAtTheDetectionScale) {
     SynthOptions o;
     o.nx = o.ny = o.nz = 48;
     o.fringe = 18;
-    const auto g = render(lattice(10, 0.3, 48, 9), o);
+    const auto g = render(touching_lattice(10, 0.3, 48, 9), o);
     SegmentOptions so;
     so.downsample = 2;  // R 5 voxels at detection
     const auto r = segment_volume(g, so);
@@ -310,7 +297,7 @@ TEST(Segment, AutomaticDownsampleKeepsBeadsAtLeastEightVoxels) {
     SynthOptions o;
     o.nx = o.ny = o.nz = 48;
     o.fringe = 18;
-    const auto truth = lattice(10, 0.3, 48, 9);
+    const auto truth = touching_lattice(10, 0.3, 48, 9);
     const auto g = render(truth, o);
     SegmentOptions so;
     so.auto_max_voxels = 20000;  // 48^3 / 8 = 13824: the voxel rule alone picks K = 2 (R 5)

@@ -17,6 +17,7 @@ namespace tomodem {
 namespace {
 
 using testing::render;
+using testing::touching_lattice;
 using testing::SynthBead;
 using testing::SynthOptions;
 
@@ -43,20 +44,6 @@ void score(const std::vector<SynthBead>& truth, const BeadList& got, Score& s) {
     }
 }
 
-// 2 x 2 x 2 touching beads of radius ~r with a random jitter.
-std::vector<SynthBead> lattice(double r, double gap, std::size_t n, unsigned seed) {
-    std::vector<SynthBead> b;
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> U(-0.5, 0.5);
-    const double step = 2 * r + gap;
-    for (int k = 0; k < 2; ++k)
-        for (int j = 0; j < 2; ++j)
-            for (int i = 0; i < 2; ++i)
-                b.push_back({n / 2.0 + (i - 0.5) * step + U(rng), n / 2.0 + (j - 0.5) * step + U(rng),
-                             n / 2.0 + (k - 0.5) * step + U(rng), r + 0.6 * U(rng)});
-    return b;
-}
-
 struct Pooled {
     double rms_c, rms_r, bias_r;
     int found, missed;
@@ -71,7 +58,7 @@ Pooled run_lattices(int downsample, double fringe) {
         o.nx = o.ny = o.nz = 48;
         o.fringe = fringe;
         o.seed = 100 + seed;
-        const auto truth = lattice(9.5, 0.3, 48, seed);
+        const auto truth = touching_lattice(9.5, 0.3, 48, seed);
         SegmentOptions so;
         so.downsample = downsample;
         so.threads = 1;
@@ -137,7 +124,7 @@ TEST(RefineAccuracy, SameBytesOnOneAndTwoThreads) {
     SynthOptions o;
     o.nx = o.ny = o.nz = 48;
     o.fringe = 18;
-    const auto truth = lattice(9.5, 0.3, 48, 3);
+    const auto truth = touching_lattice(9.5, 0.3, 48, 3);
     const auto g = render(truth, o);
     BeadList start;
     for (std::size_t i = 0; i < truth.size(); ++i) {
