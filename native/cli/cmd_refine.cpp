@@ -19,7 +19,7 @@ int run_refine(Args& a) {
     const auto container = a.option("container");
     const auto id = a.integer("id");
     const auto det = a.number("detection-voxel-um");
-    const long long rounds = a.integer("rounds", 2);
+    const long long rounds = a.integer("rounds", RefineOptions{}.rounds);
     const int threads = static_cast<int>(a.integer("threads", 0));
     a.finish(1);
     if (id && *id <= 0) throw InvalidInput("--id " + std::to_string(*id) + ": bead ids are positive");
@@ -71,7 +71,7 @@ neighbours modelled; docs/detection.md), reading TOMOGRAM by slabs.
   --container    excludes the voxels near the container wall
   --voxel-um     overrides the TIFF calibration (required without one)
   --detection-voxel-um D   voxel size the beads were found at (sets the shell)
-  --rounds N     passes (default 2)     --threads T (default: all cores)
+  --rounds N     passes (default 3)     --threads T (default: all cores)
 A bead whose fit fails keeps its values (counted on stderr). Every column of
 BEADS.csv other than the centre, radius and quality is kept.)",
     run_refine,

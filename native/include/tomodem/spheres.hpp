@@ -121,7 +121,7 @@ struct RefineOptions {
     double detection_voxel_um = 0; // voxel size the beads were detected at (sets the first shell)
     double initial_sigma_um = -1;  // < 0: one voxel
     std::size_t max_samples = 40000;  // per bead, deterministic subsample of the shell
-    int rounds = 2;                // passes over all beads (neighbours from the previous pass)
+    int rounds = 3;                // passes over all beads (neighbours from the previous pass)
     bool fringe = true;            // fit the phase-contrast fringe term
     std::optional<Container> container;  // voxels beyond radius - margin are not used
     double wall_margin_um = -1;    // < 0: 3 voxels
