@@ -206,7 +206,7 @@ private:
     int threads_;
     bool vector_kernel_ = false;  // pairs four at a time (dem/pair_kernel.hpp), same bits
     dem::ThreadTuner tuner_{false};
-    bool step_on_team_ = false;  // this step: the tuner's choice
+    bool step_on_team_ = false;  // this step runs on the thread team (the tuner's choice, or forced)
     bool shutter_ = true;
 
     std::vector<V3> x_, v_, w_, x0_;  // x0_: positions at the last rebuild
@@ -541,7 +541,7 @@ void Engine::step() {
     const int n = static_cast<int>(x_.size());
     const double dt = dt_;
     const V3 gdt = dt * g_, gdt2 = (0.5 * dt * dt) * g_;
-    double max_ov = 0.0, max_ov_tail = 0.0, max_ov_wall = 0.0, max_v2 = 0.0, max_d2 = 0.0, max_a2 = dot(g_, g_), min_h = 1e300;
+    double max_ov = 0.0, max_ov_wall = 0.0, max_v2 = 0.0, max_d2 = 0.0, max_a2 = dot(g_, g_), min_h = 1e300;
     // No pair can close more than this within the step: both beads at the
     // largest speed, plus the largest external acceleration the propagator
     // may be given (a no-contact verdict here is the propagator's own).
@@ -565,7 +565,7 @@ void Engine::step() {
         max_d2 = std::max(max_d2, disp2_[i]);
         min_h = std::min(min_h, walls_.height(x_[i]));
     };
-    const bool parallel = threads_ > 1 && (step_on_team_ || !opt_.tune_threads) && np + nw >= opt_.parallel_min_contacts;
+    const bool parallel = step_on_team_ && np + nw >= opt_.parallel_min_contacts;
     if (!parallel) {
         // One thread: each contact adds its impulses to its two beads as soon
         // as they are known. Pairs are visited in index order, so every bead
@@ -598,7 +598,7 @@ void Engine::step() {
             for (int k = k0; k < k1; ++k) pair_out_[k].overlap_rel = -1.0;  // not touching unless written below
             pair_range(k0, k1, cand, my_max, st, [this](int k, const Impulse& o) { pair_out_[k] = o; });
 #pragma omp critical(tomodem_dem_max_overlap)
-            max_ov_tail = std::max(max_ov_tail, my_max);
+            max_ov = std::max(max_ov, my_max);
 #pragma omp for schedule(static) reduction(max : max_ov_wall)
             for (int k = 0; k < nw; ++k) {
                 Impulse& out = wall_out_[k];
@@ -631,7 +631,7 @@ void Engine::step() {
             }
         }
     }
-    step_max_overlap_ = std::max({max_ov, max_ov_tail, max_ov_wall});
+    step_max_overlap_ = std::max(max_ov, max_ov_wall);
     // Bound on the external acceleration a contact sees next step (b of the
     // propagator is built from these lagged forces); doubled for margin.
     acc_bound_ = 2.0 * std::sqrt(max_a2);
@@ -765,7 +765,7 @@ SimulationResult Engine::run(const Progress& progress) {
                                          static_cast<double>(s + phase_steps[ph]) / total_steps, phase.name);
         for (std::int64_t k = 0; k < phase_steps[ph]; ++k) {
             if (need_rebuild_) rebuild();
-            step_on_team_ = tuner_.threaded(s);
+            step_on_team_ = opt_.tune_threads ? tuner_.threaded(s) : threads_ > 1;
             if (tuner_.probing()) {
                 const auto t0 = std::chrono::steady_clock::now();
                 step();
@@ -773,7 +773,7 @@ SimulationResult Engine::run(const Progress& progress) {
             } else {
                 step();
             }
-            res.team_steps += step_on_team_ || (threads_ > 1 && !opt_.tune_threads);
+            res.team_steps += step_on_team_;
             ++s;
             res.particle_steps += active_count_;
             const double t = s * dt_;
