@@ -23,6 +23,7 @@ void read_preprocess_options(Args& a, PreprocessOptions& p) {
     }
     if (auto v = a.integer("open-radius")) p.open_radius_vox = static_cast<int>(*v);
     if (a.flag("keep-bubbles")) p.fill_bubbles = false;
+    if (a.flag("no-splash-mask")) p.splash_mask = false;
     if (a.flag("no-wall")) p.exclude_wall = false;
     if (auto v = a.number("wall-margin-um")) p.wall_margin_um = *v;
     if (auto v = a.option("container")) p.container = read_container_json(*v);
@@ -74,8 +75,11 @@ TOMOGRAM is a TIFF stack or a folder of single-slice TIFFs in name order.
                            a smaller radius is warned about on stderr and in the report)
   --threads T              threads (default: all cores)
   --report REPORT.json     counts, every estimate, timings and peak memory per stage
-  --stages-out DIR         DIR/binary.tif, DIR/distance.tif, DIR/labels.tif
+  --stages-out DIR         DIR/binary.tif, DIR/distance.tif, DIR/labels.tif,
+                           DIR/splash_mask.tif (voxels the refinement left out)
   --no-refine              keep the detection-scale fit (no sub-voxel refinement)
+  --no-splash-mask         refine on every voxel, splashes included (by default
+                           the voxels bright splashes lift are left out of the fits)
 Overrides of the estimates (all estimated from the image by default):
   --denoise gaussian|median|bilateral|none   --sigma-um S   --noise-sigma G
   --threshold G (one gray threshold)   --layer-um L (0: one global threshold)

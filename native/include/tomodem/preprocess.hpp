@@ -101,6 +101,7 @@ struct PreprocessOptions {
     bool exclude_wall = true;          // detect and exclude the wall
     std::optional<Container> container;  // known container: exclude outside it (skips detection)
     double wall_margin_um = -1;        // also excluded inside the wall; < 0: 2 sigma + 1 voxel
+    bool splash_mask = true;           // mask the voxels splashes brighten (PreprocessResult::splash_mask)
 };
 
 struct PreprocessReport {
@@ -120,6 +121,8 @@ struct PreprocessReport {
     bool bead_radius_overridden = false;
     std::uint64_t opened_voxels = 0;      // foreground removed by the opening
     std::uint64_t splashes_removed = 0, splash_voxels = 0;
+    double splash_mask_level = 0;         // smoothed gray a splash's core exceeds (0: no mask)
+    std::uint64_t splashes_masked = 0, splash_mask_voxels = 0;
     std::uint64_t bubbles_filled = 0, bubble_voxels = 0;
     std::uint64_t inside_voxels = 0, glass_voxels = 0;
     std::vector<std::string> notes;       // e.g. "one phase only: no beads"
@@ -127,8 +130,21 @@ struct PreprocessReport {
 
 struct PreprocessResult {
     Volume<uint8_t> binary;   // 255 glass, 0 air or excluded
+    Volume<uint8_t> splash_mask;  // 1 where a splash adds more than about 2 gray; empty when off
     PreprocessReport report;
 };
+
+// The voxels bright splashes lift, as 1 (splash_mask.cpp says how): the
+// refinement leaves them out of its edge fits. inside (may be null) limits
+// the search to the container; the per-slice thresholds carry the z drift;
+// residual_noise is the noise sd left by a 1.5-voxel Gaussian.
+struct SplashMaskReport {
+    double level = 0;  // smoothed gray (drift removed) that a splash core exceeds
+    std::uint64_t splashes = 0, voxels = 0;
+};
+Volume<uint8_t> splash_mask(const Volume<float>& gray, const std::vector<uint8_t>* inside,
+                            const std::vector<double>& threshold_per_slice, double residual_noise,
+                            SplashMaskReport& report);
 
 // Runs the chain above on a gray volume (any scale; spacing from the volume).
 PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& options = {},

@@ -89,6 +89,7 @@ struct SegmentResult {
     Volume<uint8_t> binary;
     Volume<float> distance;
     LabelVolume labels;
+    Volume<uint8_t> splash_mask;  // 1 where the refinement left splash voxels out (empty: none)
 };
 
 // From a TIFF stack (or a folder of single-slice TIFFs). Throws InvalidInput

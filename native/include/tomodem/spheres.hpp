@@ -125,6 +125,9 @@ struct RefineOptions {
     bool fringe = true;            // fit the phase-contrast fringe term
     std::optional<Container> container;  // voxels beyond radius - margin are not used
     double wall_margin_um = -1;    // < 0: 3 voxels
+    // Voxels not to fit (PreprocessResult::splash_mask), at any scale: a
+    // sample at x um is left out when (*excluded)(floor(x / spacing)) != 0.
+    const Volume<uint8_t>* excluded = nullptr;
     int threads = 0;               // 0: OpenMP default
     double slab_memory_mb = 1024;  // refine_beads_from_tiff: memory for the slab window
 };

@@ -561,6 +561,15 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
             res.binary, static_cast<std::uint64_t>(std::max(8.0, bead_vox)), in ? &excluded : nullptr);
     }
     rep.glass_voxels = std::count_if(res.binary.values().begin(), res.binary.values().end(), [](uint8_t v) { return v != 0; });
+    if (opt.splash_mask && rep.levels.bimodal && rep.glass_voxels > 0) {
+        SplashMaskReport sr;
+        res.splash_mask = splash_mask(gray, in, rep.threshold_per_slice,
+                                      residual_noise(DenoiseMethod::Gaussian, 1.5 * vox, rep.noise_sigma, s), sr);
+        rep.splash_mask_level = sr.level;
+        rep.splashes_masked = sr.splashes;
+        rep.splash_mask_voxels = sr.voxels;
+        if (!sr.voxels) res.splash_mask = Volume<uint8_t>();
+    }
     progress.report(1.0);
     return res;
 }

@@ -261,10 +261,19 @@ Fit levenberg_marquardt(const std::vector<Sample>& S, Fit p, bool fringe, int ma
     return p;
 }
 
+// Whether the mask voxel holding point (x, y, z) um is set (outside: no).
+inline bool excluded_at(const Volume<uint8_t>& m, double x, double y, double z) {
+    const Spacing& s = m.spacing();
+    const double fi = std::floor(x / s.x), fj = std::floor(y / s.y), fk = std::floor(z / s.z);
+    if (fi < 0 || fj < 0 || fk < 0 || fi >= double(m.nx()) || fj >= double(m.ny()) || fk >= double(m.nz())) return false;
+    return m(std::size_t(fi), std::size_t(fj), std::size_t(fk)) != 0;
+}
+
 // Collects the shell samples of bead b (fit p) through at(i, j, k).
 template <class At>
 std::vector<Sample> gather(const At& at, const Geometry& G, const Fit& p, double w, std::size_t max_samples,
-                           const std::vector<const Fit*>& nbrs, const std::optional<Container>& cont, double wall_margin) {
+                           const std::vector<const Fit*>& nbrs, const std::optional<Container>& cont, double wall_margin,
+                           const Volume<uint8_t>* excluded, std::size_t* n_excluded = nullptr) {
     const Spacing& sp = G.sp;
     const double rin = std::max(0.0, p.R - w), rout = p.R + w;
     auto clampi = [](double v, std::size_t n) {
@@ -334,6 +343,10 @@ std::vector<Sample> gather(const At& at, const Geometry& G, const Fit& p, double
                 const double R = cont->radius_um - wall_margin;
                 if (R <= 0 || r2 > R * R) continue;
             }
+            if (excluded && excluded_at(*excluded, q.x, q.y, q.z)) {
+                if (n_excluded) ++*n_excluded;
+                continue;
+            }
             q.v = at(static_cast<std::size_t>(i), static_cast<std::size_t>(r.j), static_cast<std::size_t>(r.k));
             q.PN = 0.0;
             q.FN = 0.0;
@@ -357,12 +370,14 @@ std::vector<Sample> gather(const At& at, const Geometry& G, const Fit& p, double
 struct Job {
     const RefineOptions* opt;
     Geometry G;
-    double voxel;  // smallest voxel size
+    double voxel;        // smallest voxel size
+    double blur_um = 0;  // median blur s of the last round's fits (0: none yet): the scanner's, alike for every bead
 };
 
 // One bead, one round: shells re-centred on the fit (see early below).
 template <class At>
-Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector<const Fit*>& nbrs, bool last) {
+Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector<const Fit*>& nbrs, bool last,
+               bool use_mask = true) {
     const RefineOptions& o = *job.opt;
     const double w0 = o.shell_um > 0 ? o.shell_um : 3.0 * job.voxel + 1.5 * std::max(job.voxel, o.detection_voxel_um);
     const double margin = o.wall_margin_um >= 0 ? o.wall_margin_um : 3.0 * job.voxel;
@@ -388,9 +403,26 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
     };
     // Shells re-centred on the last fit until it stops moving (a bad cut at
     // the detection scale can start the fit a voxel or more off).
+    bool masked = false;
     for (int pass = 0; pass < 4; ++pass) {
-        const auto S = gather(at, job.G, p, w, o.max_samples, nbrs, o.container, margin);
+        // The excluded voxels (splashes) are left out once the start is a
+        // fit: from a detection that is a voxel or more off, half a shell
+        // (a splash and the wall) can leave too little edge to find the way.
+        // A splash over most of the shell leaves too little edge to fit at
+        // all: the robust fit on the whole shell is the better of two bad choices.
+        std::size_t n_masked = 0;
+        auto S = gather(at, job.G, p, w, o.max_samples, nbrs, o.container, margin,
+                        refit && use_mask ? o.excluded : nullptr, &n_masked);
+        if (n_masked > S.size()) S = gather(at, job.G, p, w, o.max_samples, nbrs, o.container, margin, nullptr), n_masked = 0;
         if (S.size() < 50) return start;
+        if (pass == 0 && n_masked && job.blur_um > 0) {
+            // The last fit saw the splash: its blur and fringe may have bent
+            // to it (a 6 um blur for a 29 um one); start from the scanner's
+            // blur, the fringe and levels follow from it (solve_levels).
+            p.s = job.blur_um;
+            p.f = 0;
+        }
+        masked = masked || n_masked;
         if (pass == 0) solve_levels(S, p, o.fringe);
         const Fit before = p;
         p = levenberg_marquardt(S, p, o.fringe, 20, early ? 0.01 * job.voxel : 0.0);
@@ -402,6 +434,10 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
         if ((pass >= 1 || refit) && moved < 0.05 * job.voxel) break;
         if (early && !refit && plausible(p)) break;
     }
+    // What is left of a shell under a splash can let the blur run off (a
+    // splash over a small bead): then the whole shell, splash and all.
+    const bool blur_off = job.blur_um > 0 && (p.s > 1.5 * job.blur_um || p.s < job.blur_um / 1.5);
+    if (masked && (!plausible(p) || blur_off)) return refine_one(at, job, start, nbrs, last, false);
     const bool ok = plausible(p);
     if (!ok) {
         Fit f = start;
@@ -448,6 +484,16 @@ std::vector<std::vector<std::size_t>> neighbours(const BeadList& beads, double r
     }
     for (auto& v : out) std::sort(v.begin(), v.end());
     return out;
+}
+
+// Median blur s of the fits among fs (0 when none is a fit yet).
+double median_blur(const std::vector<Fit>& fs) {
+    std::vector<double> s;
+    for (const Fit& f : fs)
+        if (f.ok) s.push_back(f.s);
+    if (s.empty()) return 0.0;
+    std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(s.size() / 2), s.end());
+    return s[s.size() / 2];
 }
 
 Fit start_of(const Bead& b, double sigma) {
@@ -518,6 +564,7 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
     auto at = [&gray](std::size_t i, std::size_t j, std::size_t k) { return static_cast<double>(gray(i, j, k)); };
     const int threads = opt.threads > 0 ? opt.threads : 0;
     for (int r = 0; r < std::max(1, opt.rounds); ++r) {
+        job.blur_um = median_blur(cur);
         std::vector<Fit> next(beads.size());
         if (threads > 0) refine_round(at, job, all, cur, next, nbr, threads, r + 1 == std::max(1, opt.rounds));
         else {
@@ -581,6 +628,7 @@ RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spac
     };
     const int rounds = std::max(1, opt.rounds);
     for (int r = 0; r < rounds; ++r) {
+        job.blur_um = median_blur(cur);
         std::vector<std::size_t> order(beads.size());
         std::iota(order.begin(), order.end(), std::size_t{0});
         std::vector<std::pair<std::size_t, std::size_t>> spans(beads.size());

@@ -209,10 +209,12 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
                 ro.container = wall_to_container(pre.report.wall, det_sp, rep.detection_dims.nz);
         }
         if (ro.initial_sigma_um < 0) ro.initial_sigma_um = 1.2 * std::min({src.spacing.x, src.spacing.y, src.spacing.z});
+        if (!ro.excluded && pre.splash_mask.size()) ro.excluded = &pre.splash_mask;
         rep.refine = src.refine(res.beads, ro, gray.size() ? &gray : nullptr, progress.sub(0.65, 1.0, "refine"));
         rep.refined = true;
         clock.done("refine");
     }
+    if (opt.keep_stages) res.splash_mask = std::move(pre.splash_mask);
     // Bead ids are still the fit's labels here (1..n).
     const std::size_t fitted = res.beads.size();
     if (rep.refined) {
@@ -356,6 +358,7 @@ void write_segment_stages(const std::string& dir, const SegmentResult& r) {
     if (r.binary.size()) write_tiff(dir + "/binary.tif", r.binary);
     if (r.distance.size()) write_tiff(dir + "/distance.tif", r.distance);
     if (r.labels.size()) write_labels_tiff(dir + "/labels.tif", r.labels);
+    if (r.splash_mask.size()) write_tiff(dir + "/splash_mask.tif", r.splash_mask);
 }
 
 nlohmann::json to_json(const PreprocessReport& r) {
@@ -394,6 +397,9 @@ nlohmann::json to_json(const PreprocessReport& r) {
     j["opened_voxels"] = r.opened_voxels;
     j["splashes_removed"] = r.splashes_removed;
     j["splash_voxels"] = r.splash_voxels;
+    j["splash_mask_level_gray"] = r.splash_mask_level;
+    j["splashes_masked"] = r.splashes_masked;
+    j["splash_mask_voxels"] = r.splash_mask_voxels;
     j["bubbles_filled"] = r.bubbles_filled;
     j["bubble_voxels"] = r.bubble_voxels;
     j["inside_voxels"] = r.inside_voxels;

@@ -1,0 +1,147 @@
+// Splash mask: the voxels a bright splash lifts, for the sub-voxel refinement
+// to leave out (tomodem/preprocess.hpp).
+//
+// Why a mask and not a robust fit: a splash is 35-70 gray over a glass/air
+// contrast of 15-25 and often covers a fifth of a bead's edge shell. The
+// edge fit then bends its whole model (blur width, fringe, levels) towards
+// it; on the medium phantom the centre RMS of the beads was 2.2 um with
+// splashes and 1.15 um without them (rings alone changed little). Fit
+// residuals cannot find the blob once the fit has bent; the image can.
+//
+// A splash is a blob brighter than anything glass and its phase-contrast
+// fringe produce. After a 1.5-voxel Gaussian the fringe (a thin shell at
+// every edge) has lost most of its peak while a splash (1.5 voxels wide or
+// more) keeps half of its own, so the level is set from the smoothed glass
+// voxels themselves: their median plus 3.5 times the spread from the median
+// to the 90th percentile, a quantile the splashes hardly move (on the medium
+// phantom 176 gray with splashes, 175 without, where no voxel of the
+// splash-free image reaches it; the 99th percentile moves from 168 to 178). Each bright component is taken as a
+// blurred Gaussian blob: its peak A over the glass median and its size at
+// the level give its width, and the mask is the ball where the blob still
+// adds 2 gray.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "tomodem/preprocess.hpp"
+
+namespace tomodem {
+
+namespace {
+
+double quantile(std::vector<float>& v, double q) {
+    const auto k = static_cast<std::size_t>(q * double(v.size() - 1));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+    return v[k];
+}
+
+}  // namespace
+
+Volume<uint8_t> splash_mask(const Volume<float>& gray, const std::vector<uint8_t>* inside,
+                            const std::vector<double>& threshold_per_slice, double residual_noise,
+                            SplashMaskReport& rep) {
+    rep = SplashMaskReport{};
+    const Dims d = gray.dims();
+    const Spacing s = gray.spacing();
+    Volume<uint8_t> mask(d, s, 0);
+    if (d.count() == 0 || threshold_per_slice.size() != d.nz) return mask;
+    const double vox = std::min({s.x, s.y, s.z});
+    const Volume<float> sm = gaussian_filter(gray, 1.5 * vox);
+    // The per-slice threshold follows the z drift; values are taken relative
+    // to it so one level serves every slice.
+    std::vector<double> shift(d.nz, 0.0);
+    double mean_thr = 0;
+    std::size_t finite = 0;
+    for (double t : threshold_per_slice)
+        if (std::isfinite(t)) mean_thr += t, ++finite;
+    if (!finite) return mask;
+    mean_thr /= double(finite);
+    for (std::size_t k = 0; k < d.nz; ++k)
+        shift[k] = std::isfinite(threshold_per_slice[k]) ? threshold_per_slice[k] - mean_thr : 0.0;
+    auto value = [&](std::size_t p) { return sm.data()[p] - static_cast<float>(shift[p / d.slice()]); };
+    auto in = [&](std::size_t p) { return !inside || (*inside)[p]; };
+
+    // Glass voxels outside the mask: a deterministic sample of at most 2 M.
+    auto glass_quantiles = [&](double& p50, double& p90) {
+        std::size_t glass = 0;
+        for (std::size_t p = 0; p < d.count(); ++p)
+            if (in(p) && !mask.data()[p] && value(p) > mean_thr) ++glass;
+        if (glass < 1000) return false;
+        const std::size_t stride = std::max<std::size_t>(1, glass / 2000000);
+        std::vector<float> sample;
+        sample.reserve(glass / stride + 1);
+        std::size_t seen = 0;
+        for (std::size_t p = 0; p < d.count(); ++p)
+            if (in(p) && !mask.data()[p] && value(p) > mean_thr && seen++ % stride == 0) sample.push_back(value(p));
+        p50 = quantile(sample, 0.5), p90 = quantile(sample, 0.9);
+        return true;
+    };
+    // Bright components (26-connected) above level, each painted as a ball.
+    std::vector<uint8_t> done(d.count(), 0);
+    std::vector<std::size_t> comp;
+    auto paint = [&](double level, double p50) {
+        std::fill(mask.values().begin(), mask.values().end(), uint8_t{0});
+        std::fill(done.begin(), done.end(), uint8_t{0});
+        rep.splashes = 0;
+        const double t = level - p50;
+        for (std::size_t p0 = 0; p0 < d.count(); ++p0) {
+            if (done[p0] || !in(p0) || value(p0) <= level) continue;
+            comp.assign(1, p0);
+            done[p0] = 1;
+            double peak = value(p0), cx = 0, cy = 0, cz = 0;
+            for (std::size_t h = 0; h < comp.size(); ++h) {
+                const std::size_t p = comp[h];
+                const std::size_t i = p % d.nx, j = (p / d.nx) % d.ny, k = p / d.slice();
+                cx += double(i), cy += double(j), cz += double(k);
+                peak = std::max(peak, double(value(p)));
+                for (int dz = -1; dz <= 1; ++dz)
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dx = -1; dx <= 1; ++dx) {
+                            const auto ii = std::ptrdiff_t(i) + dx, jj = std::ptrdiff_t(j) + dy, kk = std::ptrdiff_t(k) + dz;
+                            if (ii < 0 || jj < 0 || kk < 0 || ii >= std::ptrdiff_t(d.nx) || jj >= std::ptrdiff_t(d.ny) ||
+                                kk >= std::ptrdiff_t(d.nz))
+                                continue;
+                            const std::size_t q = sm.index(std::size_t(ii), std::size_t(jj), std::size_t(kk));
+                            if (!done[q] && in(q) && value(q) > level) done[q] = 1, comp.push_back(q);
+                        }
+            }
+            // A few voxels at the level are the fringe's or the noise's, not a blob.
+            if (comp.size() < 4) continue;
+            const double n = double(comp.size());
+            cx /= n, cy /= n, cz /= n;
+            // Gaussian blob A exp(-r^2 / 2 w^2): at the level its radius is
+            // r_c = w sqrt(2 ln(A / t)); it adds 2 gray out to w sqrt(2 ln(A / 2)).
+            const double A = peak - p50;
+            const double rc = std::cbrt(3.0 * n / (4.0 * std::numbers::pi));  // voxels
+            const double w = rc / std::sqrt(2.0 * std::max(0.05, std::log(A / t)));
+            const double rm = std::min(3.0 * rc + 2.0, std::max(rc, w * std::sqrt(2.0 * std::log(std::max(A, 2.5) / 2.0))) + 1.0);
+            ++rep.splashes;
+            const auto lo = [](double c, double r) { return static_cast<std::ptrdiff_t>(std::floor(c - r)); };
+            const auto hi = [](double c, double r) { return static_cast<std::ptrdiff_t>(std::ceil(c + r)); };
+            const double sx = s.x / vox, sy = s.y / vox, sz = s.z / vox;  // radii are in units of the smallest voxel
+            for (std::ptrdiff_t k = std::max<std::ptrdiff_t>(0, lo(cz, rm / sz)); k <= std::min<std::ptrdiff_t>(d.nz - 1, hi(cz, rm / sz)); ++k)
+                for (std::ptrdiff_t j = std::max<std::ptrdiff_t>(0, lo(cy, rm / sy)); j <= std::min<std::ptrdiff_t>(d.ny - 1, hi(cy, rm / sy)); ++j)
+                    for (std::ptrdiff_t i = std::max<std::ptrdiff_t>(0, lo(cx, rm / sx)); i <= std::min<std::ptrdiff_t>(d.nx - 1, hi(cx, rm / sx)); ++i) {
+                        const double ex = (double(i) - cx) * sx, ey = (double(j) - cy) * sy, ez = (double(k) - cz) * sz;
+                        if (ex * ex + ey * ey + ez * ez <= rm * rm) mask(std::size_t(i), std::size_t(j), std::size_t(k)) = 1;
+                    }
+        }
+    };
+    // Splashes lift the glass quantiles the level comes from (densely
+    // splashed images): the level is taken again without the masked voxels
+    // until it settles.
+    double p50 = 0, p90 = 0, level = 0;
+    for (int it = 0; it < 4; ++it) {
+        if (!glass_quantiles(p50, p90)) break;
+        const double next = std::max(p50 + 3.5 * (p90 - p50), p50 + 6.0 * residual_noise);
+        if (it > 0 && std::abs(next - level) < 0.25) break;
+        level = next;
+        paint(level, p50);
+    }
+    rep.level = level;
+    for (uint8_t v : mask.values()) rep.voxels += v;
+    return mask;
+}
+
+}  // namespace tomodem
