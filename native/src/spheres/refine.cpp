@@ -415,7 +415,8 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
                         refit && use_mask ? o.excluded : nullptr, &n_masked);
         if (n_masked > S.size()) S = gather(at, job.G, p, w, o.max_samples, nbrs, o.container, margin, nullptr), n_masked = 0;
         if (S.size() < 50) return start;
-        if (pass == 0 && n_masked && job.blur_um > 0) {
+        const bool blur_bent = refit && job.blur_um > 0 && p.s < job.blur_um / 1.5;
+        if (pass == 0 && (n_masked || blur_bent) && job.blur_um > 0) {
             // The last fit saw the splash: its blur and fringe may have bent
             // to it (a 6 um blur for a 29 um one); start from the scanner's
             // blur, the fringe and levels follow from it (solve_levels).
