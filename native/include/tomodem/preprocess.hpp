@@ -20,6 +20,7 @@
 //   tomodem::write_tiff("binary.tif", pre.binary);
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -102,6 +103,7 @@ struct PreprocessOptions {
     std::optional<Container> container;  // known container: exclude outside it (skips detection)
     double wall_margin_um = -1;        // also excluded inside the wall; < 0: 2 sigma + 1 voxel
     bool splash_mask = true;           // mask the voxels splashes brighten (PreprocessResult::splash_mask)
+    bool measure_rings = false;        // measure the ring artifacts (PreprocessResult::rings)
 };
 
 struct PreprocessReport {
@@ -128,11 +130,32 @@ struct PreprocessReport {
     std::vector<std::string> notes;       // e.g. "one phase only: no beads"
 };
 
+// Ring artifacts as a gray offset per slice and radial bin about the image
+// centre (the reconstruction's rotation axis); rings.cpp says how.
+struct RingProfile {
+    double centre_x_um = 0, centre_y_um = 0, bin_um = 0;
+    std::size_t bins = 0, nz = 0;
+    std::vector<float> offset;  // nz x bins, gray; empty: none measured
+    double max_abs() const {
+        double m = 0;
+        for (float v : offset) m = std::max(m, double(std::abs(v)));
+        return m;
+    }
+};
+
 struct PreprocessResult {
     Volume<uint8_t> binary;   // 255 glass, 0 air or excluded
     Volume<uint8_t> splash_mask;  // 1 where a splash adds more than about 2 gray; empty when off
+    RingProfile rings;            // with measure_rings
     PreprocessReport report;
 };
+
+// Rings of gray measured against the binary image (inside may be null; the
+// per-slice thresholds carry the z drift), and their removal from a gray
+// image of the same geometry.
+RingProfile estimate_rings(const Volume<float>& gray, const Volume<uint8_t>& binary, const std::vector<uint8_t>* inside,
+                           const TwoPhaseLevels& levels, const std::vector<double>& threshold_per_slice);
+void subtract_rings(Volume<float>& gray, const RingProfile& rings);
 
 // The voxels bright splashes lift, as 1 (splash_mask.cpp says how): the
 // refinement leaves them out of its edge fits. inside (may be null) limits

@@ -36,6 +36,7 @@ struct SegmentOptions {
     double auto_max_voxels = 100e6;  // auto: the smallest K whose detection grid has at most this many voxels
     int threads = 0;               // 0: OpenMP default
     bool refine = true;            // sub-voxel refinement at full resolution
+    bool ring_correction = true;   // at K = 1: ring artifacts measured and taken out of the image the refinement fits
     double h_um = -1;              // watershed h; < 0: from the bead radius
     double h_fraction = 0.1;       // h = h_fraction x estimated bead radius (measured best on the phantoms)
     PreprocessOptions preprocess;  // every preprocessing estimate can be overridden here
@@ -75,6 +76,7 @@ struct SegmentReport {
     std::size_t beads = 0;
     std::size_t overlap_dropped = 0;  // fragments removed after the fit (drop_overlapping_beads)
     std::size_t splashes_dropped = 0; // small regions that are not glass, removed after refinement (drop_splashes)
+    double ring_max_gray = 0;         // largest ring offset taken out before the refinement (0: none)
     std::vector<StageRecord> stages;
     double wall_s = 0, peak_rss_mb = 0;
     double detection_radius_vox = 0;  // estimated bead radius in voxels at the detection scale

@@ -561,6 +561,8 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
             res.binary, static_cast<std::uint64_t>(std::max(8.0, bead_vox)), in ? &excluded : nullptr);
     }
     rep.glass_voxels = std::count_if(res.binary.values().begin(), res.binary.values().end(), [](uint8_t v) { return v != 0; });
+    if (opt.measure_rings && rep.levels.bimodal && rep.glass_voxels > 0)
+        res.rings = estimate_rings(gray, res.binary, in, rep.levels, rep.threshold_per_slice);
     if (opt.splash_mask && rep.levels.bimodal && rep.glass_voxels > 0) {
         SplashMaskReport sr;
         res.splash_mask = splash_mask(gray, in, rep.threshold_per_slice,

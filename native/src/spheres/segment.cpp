@@ -115,7 +115,10 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
         }
         clock.done(k > 1 ? "read_downsample" : "read");
         progress.report(0.05);
-        pre = preprocess(gray, opt.preprocess, progress.sub(0.05, 0.3, "preprocess"));
+        PreprocessOptions po = opt.preprocess;
+        // Rings are measured where the refinement fits this very image.
+        po.measure_rings = opt.preprocess.measure_rings || (k == 1 && opt.refine && opt.ring_correction);
+        pre = preprocess(gray, po, progress.sub(0.05, 0.3, "preprocess"));
         rep.preprocess = pre.report;
         clock.done("preprocess");
     };
@@ -210,6 +213,10 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
         }
         if (ro.initial_sigma_um < 0) ro.initial_sigma_um = 1.2 * std::min({src.spacing.x, src.spacing.y, src.spacing.z});
         if (!ro.excluded && pre.splash_mask.size()) ro.excluded = &pre.splash_mask;
+        if (gray.size() && !pre.rings.offset.empty()) {
+            subtract_rings(gray, pre.rings);
+            rep.ring_max_gray = pre.rings.max_abs();
+        }
         rep.refine = src.refine(res.beads, ro, gray.size() ? &gray : nullptr, progress.sub(0.65, 1.0, "refine"));
         rep.refined = true;
         clock.done("refine");
@@ -443,6 +450,7 @@ nlohmann::json to_json(const SegmentReport& r) {
     j["counts"]["dropped_splashes"] = r.splashes_dropped;
     j["refined"] = r.refined;
     if (r.refined) j["refine"] = to_json(r.refine);
+    if (r.refined) j["refine"]["ring_max_gray"] = r.ring_max_gray;
     json st = json::array();
     for (const auto& s : r.stages) st.push_back({{"stage", s.name}, {"wall_s", s.wall_s}, {"peak_rss_mb", s.peak_rss_mb}});
     j["stages"] = st;

@@ -1,0 +1,128 @@
+// Ring artifacts: concentric gray offsets about the rotation axis, measured
+// against the binary image and subtracted before the sub-voxel refinement
+// (tomodem/preprocess.hpp).
+//
+// A ring of a detector pixel adds a few gray to a thin cylinder about the
+// reconstruction's centre, over a range of slices. On an edge it shifts the
+// fitted surface: on the medium phantom (40 rings of 3-10 gray, 0.5-2
+// voxels wide) rings alone took the refined centre RMS from 1.15 to 1.31 um.
+// The radial mean of the image itself mixes the rings with the packing's
+// own radial structure (wall layering, a bead's edge along an annulus), and
+// a high-pass fine enough to keep the rings keeps much of that too. Against
+// the binary image (void + contrast x the blurred binary, levels following
+// the per-slice threshold) the residual's radial mean is the rings and the
+// noise; a wide radial trend (8 voxels) left by the model's misfit is taken
+// out, and an estimate within two standard errors of zero is shrunk to it.
+// With rings, splashes and everything else of the phantom on, the refined
+// centre RMS of `medium` went from 1.61 to 1.48 um (seed 1) and from 1.74 to
+// 1.46 um (seed 2); without splashes from 1.31 to 1.16 um, the ring-free
+// figure. Concentric structure the binary lacks is measured as rings too:
+// the wall's blur inside the container margin (up to 14 gray, which the fit
+// of a bead at the wall is better without) and the plate and hole tube
+// below the bottom (kept to the contrast).
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "tomodem/preprocess.hpp"
+
+namespace tomodem {
+
+namespace {
+
+// Gaussian smoothing of a profile (bins), borders replicated.
+std::vector<double> smooth(const std::vector<double>& v, double sigma_bins) {
+    const int h = std::max(1, static_cast<int>(std::ceil(3 * sigma_bins)));
+    std::vector<double> w(2 * h + 1);
+    double ws = 0;
+    for (int t = -h; t <= h; ++t) ws += w[t + h] = std::exp(-0.5 * t * t / (sigma_bins * sigma_bins));
+    std::vector<double> out(v.size(), 0.0);
+    const auto n = static_cast<std::ptrdiff_t>(v.size());
+    for (std::ptrdiff_t b = 0; b < n; ++b) {
+        double s = 0;
+        for (int t = -h; t <= h; ++t) s += w[t + h] * v[std::clamp<std::ptrdiff_t>(b + t, 0, n - 1)];
+        out[b] = s / ws;
+    }
+    return out;
+}
+
+}  // namespace
+
+RingProfile estimate_rings(const Volume<float>& gray, const Volume<uint8_t>& binary, const std::vector<uint8_t>* inside,
+                           const TwoPhaseLevels& levels, const std::vector<double>& threshold_per_slice) {
+    RingProfile rp;
+    const Dims d = gray.dims();
+    const Spacing s = gray.spacing();
+    if (d.count() == 0 || binary.dims().count() != d.count() || threshold_per_slice.size() != d.nz) return rp;
+    rp.centre_x_um = 0.5 * double(d.nx) * s.x;
+    rp.centre_y_um = 0.5 * double(d.ny) * s.y;
+    rp.bin_um = 0.25 * std::min(s.x, s.y);
+    rp.bins = static_cast<std::size_t>(std::hypot(rp.centre_x_um, rp.centre_y_um) / rp.bin_um) + 2;
+    rp.nz = d.nz;
+    // Model: void + contrast x the binary blurred by about the scanner's blur.
+    Volume<float> glass(d, s, 0.0f);
+    for (std::size_t p = 0; p < d.count(); ++p) glass.data()[p] = binary.data()[p] ? 1.0f : 0.0f;
+    glass = gaussian_filter(glass, std::min({s.x, s.y, s.z}));
+    const double contrast = levels.glass_level - levels.void_level;
+    // Per slice: sums of the residual and of its square, and counts, per radial bin.
+    std::vector<double> sum(d.nz * rp.bins, 0.0), sum2(d.nz * rp.bins, 0.0), cnt(d.nz * rp.bins, 0.0);
+    for (std::size_t k = 0; k < d.nz; ++k) {
+        const double shift = std::isfinite(threshold_per_slice[k]) ? threshold_per_slice[k] - levels.threshold : 0.0;
+        for (std::size_t j = 0; j < d.ny; ++j) {
+            const double dy = (double(j) + 0.5) * s.y - rp.centre_y_um;
+            for (std::size_t i = 0; i < d.nx; ++i) {
+                const std::size_t p = gray.index(i, j, k);
+                if (inside && !(*inside)[p]) continue;
+                const double dx = (double(i) + 0.5) * s.x - rp.centre_x_um;
+                const auto b = static_cast<std::size_t>(std::hypot(dx, dy) / rp.bin_um + 0.5);
+                const double r = gray.data()[p] - (levels.void_level + shift + contrast * glass.data()[p]);
+                sum[k * rp.bins + b] += r, sum2[k * rp.bins + b] += r * r, cnt[k * rp.bins + b] += 1;
+            }
+        }
+    }
+    // Windows of 13 slices (rings change slowly along z), then the radial trend out.
+    const std::size_t half = 6;
+    rp.offset.assign(d.nz * rp.bins, 0.0f);
+    std::vector<double> m(rp.bins), se(rp.bins);
+    for (std::size_t k = 0; k < d.nz; ++k) {
+        const std::size_t k0 = k >= half ? k - half : 0, k1 = std::min(d.nz - 1, k + half);
+        for (std::size_t b = 0; b < rp.bins; ++b) {
+            double S = 0, S2 = 0, N = 0;
+            for (std::size_t q = k0; q <= k1; ++q) S += sum[q * rp.bins + b], S2 += sum2[q * rp.bins + b], N += cnt[q * rp.bins + b];
+            m[b] = N > 0 ? S / N : 0.0;
+            se[b] = N > 1 ? std::sqrt(std::max(0.0, S2 / N - m[b] * m[b]) / N) : 1e30;
+        }
+        const std::vector<double> trend = smooth(m, 8.0 * std::min(s.x, s.y) / rp.bin_um);
+        for (std::size_t b = 0; b < rp.bins; ++b) {
+            const double e = m[b] - trend[b];
+            const double keep = e * e > 0 ? std::max(0.0, 1.0 - 4.0 * se[b] * se[b] / (e * e)) : 0.0;
+            // A ring stronger than the glass/air contrast would have broken
+            // the threshold: a larger residual is structure the binary lacks
+            // (the plate and the hole tube below it), kept to the contrast.
+            const double ring = std::clamp(e * keep, -contrast, contrast);
+            rp.offset[k * rp.bins + b] = static_cast<float>(se[b] < 1e29 ? ring : 0.0);
+        }
+    }
+    return rp;
+}
+
+void subtract_rings(Volume<float>& gray, const RingProfile& rp) {
+    if (rp.offset.empty() || rp.nz != gray.nz()) return;
+    const Spacing s = gray.spacing();
+    for (std::size_t k = 0; k < gray.nz(); ++k) {
+        const float* off = &rp.offset[k * rp.bins];
+        for (std::size_t j = 0; j < gray.ny(); ++j) {
+            const double dy = (double(j) + 0.5) * s.y - rp.centre_y_um;
+            for (std::size_t i = 0; i < gray.nx(); ++i) {
+                const double dx = (double(i) + 0.5) * s.x - rp.centre_x_um;
+                const double t = std::hypot(dx, dy) / rp.bin_um;
+                const auto b = static_cast<std::size_t>(t);
+                if (b + 1 >= rp.bins) continue;
+                const double f = t - double(b);
+                gray(i, j, k) -= static_cast<float>(off[b] + f * (off[b + 1] - off[b]));
+            }
+        }
+    }
+}
+
+}  // namespace tomodem
