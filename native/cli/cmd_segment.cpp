@@ -81,8 +81,8 @@ TOMOGRAM is a TIFF stack or a folder of single-slice TIFFs in name order.
   --no-refine              keep the detection-scale fit (no sub-voxel refinement)
   --no-splash-mask         refine on every voxel, splashes included (by default
                            the voxels bright splashes lift are left out of the fits)
-  --no-ring-correction     refine on the image as read (by default, at --downsample 1,
-                           ring artifacts are measured and taken out first)
+  --no-ring-correction     refine on the image as read (by default ring artifacts
+                           are measured at the detection scale and taken out first)
 Overrides of the estimates (all estimated from the image by default):
   --denoise gaussian|median|bilateral|none   --sigma-um S   --noise-sigma G
   --threshold G (one gray threshold)   --layer-um L (0: one global threshold)

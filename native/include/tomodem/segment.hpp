@@ -36,7 +36,7 @@ struct SegmentOptions {
     double auto_max_voxels = 100e6;  // auto: the smallest K whose detection grid has at most this many voxels
     int threads = 0;               // 0: OpenMP default
     bool refine = true;            // sub-voxel refinement at full resolution
-    bool ring_correction = true;   // at K = 1: ring artifacts measured and taken out of the image the refinement fits
+    bool ring_correction = true;   // ring artifacts measured (detection scale) and taken out of the gray values the refinement fits
     double h_um = -1;              // watershed h; < 0: from the bead radius
     double h_fraction = 0.1;       // h = h_fraction x estimated bead radius (measured best on the phantoms)
     PreprocessOptions preprocess;  // every preprocessing estimate can be overridden here

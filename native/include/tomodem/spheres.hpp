@@ -48,6 +48,8 @@
 
 namespace tomodem {
 
+struct RingProfile;  // tomodem/preprocess.hpp
+
 struct RegionStats {
     std::uint32_t label = 0;
     std::uint64_t voxels = 0;
@@ -128,6 +130,9 @@ struct RefineOptions {
     // Voxels not to fit (PreprocessResult::splash_mask), at any scale: a
     // sample at x um is left out when (*excluded)(floor(x / spacing)) != 0.
     const Volume<uint8_t>* excluded = nullptr;
+    // Ring artifacts to take out of the gray values before fitting (preprocess's
+    // RingProfile, measured at any scale); null: none.
+    const RingProfile* rings = nullptr;
     int threads = 0;               // 0: OpenMP default
     double slab_memory_mb = 1024;  // refine_beads_from_tiff: memory for the slab window
 };

@@ -59,6 +59,7 @@ RingProfile estimate_rings(const Volume<float>& gray, const Volume<uint8_t>& bin
     rp.bin_um = 0.25 * std::min(s.x, s.y);
     rp.bins = static_cast<std::size_t>(std::hypot(rp.centre_x_um, rp.centre_y_um) / rp.bin_um) + 2;
     rp.nz = d.nz;
+    rp.slice_um = s.z;
     // Model: void + contrast x the binary blurred by about the scanner's blur.
     Volume<float> glass(d, s, 0.0f);
     for (std::size_t p = 0; p < d.count(); ++p) glass.data()[p] = binary.data()[p] ? 1.0f : 0.0f;
@@ -106,23 +107,24 @@ RingProfile estimate_rings(const Volume<float>& gray, const Volume<uint8_t>& bin
     return rp;
 }
 
+double RingProfile::at(double x_um, double y_um, double z_um) const {
+    if (offset.empty() || !(slice_um > 0) || !(z_um >= 0)) return 0.0;
+    const auto k = static_cast<std::size_t>(z_um / slice_um);
+    if (k >= nz) return 0.0;
+    const double t = std::hypot(x_um - centre_x_um, y_um - centre_y_um) / bin_um;
+    const auto b = static_cast<std::size_t>(t);
+    if (b + 1 >= bins) return 0.0;
+    const float* off = &offset[k * bins];
+    return off[b] + (t - double(b)) * (off[b + 1] - off[b]);
+}
+
 void subtract_rings(Volume<float>& gray, const RingProfile& rp) {
-    if (rp.offset.empty() || rp.nz != gray.nz()) return;
+    if (rp.offset.empty()) return;
     const Spacing s = gray.spacing();
-    for (std::size_t k = 0; k < gray.nz(); ++k) {
-        const float* off = &rp.offset[k * rp.bins];
-        for (std::size_t j = 0; j < gray.ny(); ++j) {
-            const double dy = (double(j) + 0.5) * s.y - rp.centre_y_um;
-            for (std::size_t i = 0; i < gray.nx(); ++i) {
-                const double dx = (double(i) + 0.5) * s.x - rp.centre_x_um;
-                const double t = std::hypot(dx, dy) / rp.bin_um;
-                const auto b = static_cast<std::size_t>(t);
-                if (b + 1 >= rp.bins) continue;
-                const double f = t - double(b);
-                gray(i, j, k) -= static_cast<float>(off[b] + f * (off[b + 1] - off[b]));
-            }
-        }
-    }
+    for (std::size_t k = 0; k < gray.nz(); ++k)
+        for (std::size_t j = 0; j < gray.ny(); ++j)
+            for (std::size_t i = 0; i < gray.nx(); ++i)
+                gray(i, j, k) -= static_cast<float>(rp.at((double(i) + 0.5) * s.x, (double(j) + 0.5) * s.y, (double(k) + 0.5) * s.z));
 }
 
 }  // namespace tomodem

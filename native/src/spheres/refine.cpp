@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "tomodem/eigen.hpp"
+#include "tomodem/preprocess.hpp"
 #include "tomodem/spheres.hpp"
 
 #ifdef _OPENMP
@@ -562,7 +563,12 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
     const auto nbr = neighbours(beads, 8.0 * job.voxel + 2 * opt.detection_voxel_um);
     std::vector<std::size_t> all(beads.size());
     std::iota(all.begin(), all.end(), std::size_t{0});
-    auto at = [&gray](std::size_t i, std::size_t j, std::size_t k) { return static_cast<double>(gray(i, j, k)); };
+    const Spacing gs = gray.spacing();
+    const RingProfile* rings = opt.rings && !opt.rings->offset.empty() ? opt.rings : nullptr;
+    auto at = [&gray, gs, rings](std::size_t i, std::size_t j, std::size_t k) {
+        const double v = static_cast<double>(gray(i, j, k));
+        return rings ? v - rings->at((double(i) + 0.5) * gs.x, (double(j) + 0.5) * gs.y, (double(k) + 0.5) * gs.z) : v;
+    };
     const int threads = opt.threads > 0 ? opt.threads : 0;
     for (int r = 0; r < std::max(1, opt.rounds); ++r) {
         job.blur_um = median_blur(cur);
@@ -655,7 +661,15 @@ RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spac
                 while (e < k1 && e - k < 32 && slot_slice[e % H] != static_cast<std::ptrdiff_t>(e)) ++e;
                 const auto slab = reader.read_slab<float>(k, e - k);
                 for (std::size_t q = k; q < e; ++q) {
-                    std::copy(slab.slice(q - k), slab.slice(q - k) + dims.slice(), ring.begin() + (q % H) * dims.slice());
+                    float* dst = ring.data() + (q % H) * dims.slice();
+                    std::copy(slab.slice(q - k), slab.slice(q - k) + dims.slice(), dst);
+                    if (opt.rings && !opt.rings->offset.empty()) {
+                        const double z = (double(q) + 0.5) * spacing.z;
+                        for (std::size_t jj = 0; jj < dims.ny; ++jj)
+                            for (std::size_t ii = 0; ii < dims.nx; ++ii)
+                                dst[jj * dims.nx + ii] -= static_cast<float>(
+                                    opt.rings->at((double(ii) + 0.5) * spacing.x, (double(jj) + 0.5) * spacing.y, z));
+                    }
                     slot_slice[q % H] = static_cast<std::ptrdiff_t>(q);
                 }
                 ++rep.slabs_read;

@@ -116,8 +116,7 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
         clock.done(k > 1 ? "read_downsample" : "read");
         progress.report(0.05);
         PreprocessOptions po = opt.preprocess;
-        // Rings are measured where the refinement fits this very image.
-        po.measure_rings = opt.preprocess.measure_rings || (k == 1 && opt.refine && opt.ring_correction);
+        po.measure_rings = opt.preprocess.measure_rings || (opt.refine && opt.ring_correction);
         pre = preprocess(gray, po, progress.sub(0.05, 0.3, "preprocess"));
         rep.preprocess = pre.report;
         clock.done("preprocess");
@@ -213,8 +212,8 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
         }
         if (ro.initial_sigma_um < 0) ro.initial_sigma_um = 1.2 * std::min({src.spacing.x, src.spacing.y, src.spacing.z});
         if (!ro.excluded && pre.splash_mask.size()) ro.excluded = &pre.splash_mask;
-        if (gray.size() && !pre.rings.offset.empty()) {
-            subtract_rings(gray, pre.rings);
+        if (!ro.rings && !pre.rings.offset.empty()) {
+            ro.rings = &pre.rings;
             rep.ring_max_gray = pre.rings.max_abs();
         }
         rep.refine = src.refine(res.beads, ro, gray.size() ? &gray : nullptr, progress.sub(0.65, 1.0, "refine"));
