@@ -153,6 +153,33 @@ struct PreprocessResult {
     PreprocessReport report;
 };
 
+// A RingProfile on one voxel grid (any scale): each column's radial bin and
+// weight computed once, so taking the rings out costs a lookup per voxel.
+class RingLookup {
+public:
+    RingLookup() = default;
+    RingLookup(const RingProfile& rings, const Dims& dims, const Spacing& spacing);
+    bool empty() const { return rings_ == nullptr; }
+    // Offset (gray) at voxel (i, j, k) of the grid.
+    float at(std::size_t i, std::size_t j, std::size_t k) const {
+        const std::size_t c = j * nx_ + i;
+        const float* off = row(k);
+        return off ? off[bin_[c]] + frac_[c] * (off[bin_[c] + 1] - off[bin_[c]]) : 0.0f;
+    }
+    // Subtracts the offsets from slice k (nx x ny values).
+    void subtract(float* slice, std::size_t k) const;
+
+private:
+    const float* row(std::size_t k) const {
+        return k < slice_row_.size() && slice_row_[k] >= 0 ? &rings_->offset[std::size_t(slice_row_[k]) * rings_->bins] : nullptr;
+    }
+    const RingProfile* rings_ = nullptr;
+    std::size_t nx_ = 0;
+    std::vector<std::uint32_t> bin_;     // per column; bin + 1 < bins, else weight 0 on bin 0 of a zero row
+    std::vector<float> frac_;
+    std::vector<std::ptrdiff_t> slice_row_;  // per slice: the profile's slice, -1: none
+};
+
 // Rings of gray measured against the binary image (inside may be null; the
 // per-slice thresholds carry the z drift), and their removal from a gray
 // image of the same geometry.

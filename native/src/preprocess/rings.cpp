@@ -60,10 +60,9 @@ RingProfile estimate_rings(const Volume<float>& gray, const Volume<uint8_t>& bin
     rp.bins = static_cast<std::size_t>(std::hypot(rp.centre_x_um, rp.centre_y_um) / rp.bin_um) + 2;
     rp.nz = d.nz;
     rp.slice_um = s.z;
-    // Model: void + contrast x the binary blurred by about the scanner's blur.
-    Volume<float> glass(d, s, 0.0f);
-    for (std::size_t p = 0; p < d.count(); ++p) glass.data()[p] = binary.data()[p] ? 1.0f : 0.0f;
-    glass = gaussian_filter(glass, std::min({s.x, s.y, s.z}));
+    // Model: void + contrast x the binary. Unblurred: the blur's misfit is
+    // odd across an edge and cancels in an annulus mean (blurring it by a
+    // voxel changed no figure on `medium` and cost a float copy of the volume).
     const double contrast = levels.glass_level - levels.void_level;
     // Per slice: sums of the residual and of its square, and counts, per radial bin.
     std::vector<double> sum(d.nz * rp.bins, 0.0), sum2(d.nz * rp.bins, 0.0), cnt(d.nz * rp.bins, 0.0);
@@ -76,7 +75,7 @@ RingProfile estimate_rings(const Volume<float>& gray, const Volume<uint8_t>& bin
                 if (inside && !(*inside)[p]) continue;
                 const double dx = (double(i) + 0.5) * s.x - rp.centre_x_um;
                 const auto b = static_cast<std::size_t>(std::hypot(dx, dy) / rp.bin_um + 0.5);
-                const double r = gray.data()[p] - (levels.void_level + shift + contrast * glass.data()[p]);
+                const double r = gray.data()[p] - (levels.void_level + shift + (binary.data()[p] ? contrast : 0.0));
                 sum[k * rp.bins + b] += r, sum2[k * rp.bins + b] += r * r, cnt[k * rp.bins + b] += 1;
             }
         }
@@ -116,6 +115,34 @@ double RingProfile::at(double x_um, double y_um, double z_um) const {
     if (b + 1 >= bins) return 0.0;
     const float* off = &offset[k * bins];
     return off[b] + (t - double(b)) * (off[b + 1] - off[b]);
+}
+
+RingLookup::RingLookup(const RingProfile& rp, const Dims& dims, const Spacing& sp) {
+    if (rp.offset.empty() || rp.bins < 2 || !(rp.slice_um > 0)) return;
+    rings_ = &rp;
+    nx_ = dims.nx;
+    bin_.resize(dims.nx * dims.ny);
+    frac_.resize(dims.nx * dims.ny);
+    for (std::size_t j = 0; j < dims.ny; ++j)
+        for (std::size_t i = 0; i < dims.nx; ++i) {
+            const double t = std::hypot((double(i) + 0.5) * sp.x - rp.centre_x_um, (double(j) + 0.5) * sp.y - rp.centre_y_um) / rp.bin_um;
+            const auto b = static_cast<std::size_t>(t);
+            // Beyond the profile: bin bins - 2 at weight 1 would extrapolate; use the last bin pair's end, whose offset is 0.
+            const bool inside = b + 1 < rp.bins;
+            bin_[j * nx_ + i] = static_cast<std::uint32_t>(inside ? b : rp.bins - 2);
+            frac_[j * nx_ + i] = inside ? static_cast<float>(t - double(b)) : 1.0f;
+        }
+    slice_row_.resize(dims.nz);
+    for (std::size_t k = 0; k < dims.nz; ++k) {
+        const auto kk = static_cast<std::size_t>((double(k) + 0.5) * sp.z / rp.slice_um);
+        slice_row_[k] = kk < rp.nz ? static_cast<std::ptrdiff_t>(kk) : -1;
+    }
+}
+
+void RingLookup::subtract(float* slice, std::size_t k) const {
+    const float* off = row(k);
+    if (!off) return;
+    for (std::size_t c = 0; c < bin_.size(); ++c) slice[c] -= off[bin_[c]] + frac_[c] * (off[bin_[c] + 1] - off[bin_[c]]);
 }
 
 void subtract_rings(Volume<float>& gray, const RingProfile& rp) {

@@ -47,7 +47,7 @@ Volume<uint8_t> splash_mask(const Volume<float>& gray, const std::vector<uint8_t
     Volume<uint8_t> mask(d, s, 0);
     if (d.count() == 0 || threshold_per_slice.size() != d.nz) return mask;
     const double vox = std::min({s.x, s.y, s.z});
-    const Volume<float> sm = gaussian_filter(gray, 1.5 * vox);
+    Volume<float> sm = gaussian_filter(gray, 1.5 * vox);
     // The per-slice threshold follows the z drift; values are taken relative
     // to it so one level serves every slice.
     std::vector<double> shift(d.nz, 0.0);
@@ -59,21 +59,23 @@ Volume<uint8_t> splash_mask(const Volume<float>& gray, const std::vector<uint8_t
     mean_thr /= double(finite);
     for (std::size_t k = 0; k < d.nz; ++k)
         shift[k] = std::isfinite(threshold_per_slice[k]) ? threshold_per_slice[k] - mean_thr : 0.0;
-    auto value = [&](std::size_t p) { return sm.data()[p] - static_cast<float>(shift[p / d.slice()]); };
+    for (std::size_t k = 0; k < d.nz; ++k) {
+        float* sl = sm.slice(k);
+        const auto sh = static_cast<float>(shift[k]);
+        for (std::size_t p = 0; p < d.slice(); ++p) sl[p] -= sh;
+    }
+    auto value = [&](std::size_t p) { return sm.data()[p]; };
     auto in = [&](std::size_t p) { return !inside || (*inside)[p]; };
 
-    // Glass voxels outside the mask: a deterministic sample of at most 2 M.
+    // Glass voxels outside the mask, a deterministic sample.
+    // (Every stride-th voxel of the volume: the quantiles need no more.)
+    const std::size_t stride = std::max<std::size_t>(1, d.count() / 4000000);
     auto glass_quantiles = [&](double& p50, double& p90) {
-        std::size_t glass = 0;
-        for (std::size_t p = 0; p < d.count(); ++p)
-            if (in(p) && !mask.data()[p] && value(p) > mean_thr) ++glass;
-        if (glass < 1000) return false;
-        const std::size_t stride = std::max<std::size_t>(1, glass / 2000000);
         std::vector<float> sample;
-        sample.reserve(glass / stride + 1);
-        std::size_t seen = 0;
-        for (std::size_t p = 0; p < d.count(); ++p)
-            if (in(p) && !mask.data()[p] && value(p) > mean_thr && seen++ % stride == 0) sample.push_back(value(p));
+        sample.reserve(d.count() / stride / 2 + 1);
+        for (std::size_t p = 0; p < d.count(); p += stride)
+            if (in(p) && !mask.data()[p] && value(p) > mean_thr) sample.push_back(value(p));
+        if (sample.size() < 1000) return false;
         p50 = quantile(sample, 0.5), p90 = quantile(sample, 0.9);
         return true;
     };
@@ -132,7 +134,7 @@ Volume<uint8_t> splash_mask(const Volume<float>& gray, const std::vector<uint8_t
     // splashed images): the level is taken again without the masked voxels
     // until it settles.
     double p50 = 0, p90 = 0, level = 0;
-    for (int it = 0; it < 4; ++it) {
+    for (int it = 0; it < 3; ++it) {
         if (!glass_quantiles(p50, p90)) break;
         const double next = std::max(p50 + 3.5 * (p90 - p50), p50 + 6.0 * residual_noise);
         if (it > 0 && std::abs(next - level) < 0.25) break;

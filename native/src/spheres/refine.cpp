@@ -563,11 +563,10 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
     const auto nbr = neighbours(beads, 8.0 * job.voxel + 2 * opt.detection_voxel_um);
     std::vector<std::size_t> all(beads.size());
     std::iota(all.begin(), all.end(), std::size_t{0});
-    const Spacing gs = gray.spacing();
-    const RingProfile* rings = opt.rings && !opt.rings->offset.empty() ? opt.rings : nullptr;
-    auto at = [&gray, gs, rings](std::size_t i, std::size_t j, std::size_t k) {
+    const RingLookup rings = opt.rings ? RingLookup(*opt.rings, gray.dims(), gray.spacing()) : RingLookup();
+    auto at = [&gray, &rings](std::size_t i, std::size_t j, std::size_t k) {
         const double v = static_cast<double>(gray(i, j, k));
-        return rings ? v - rings->at((double(i) + 0.5) * gs.x, (double(j) + 0.5) * gs.y, (double(k) + 0.5) * gs.z) : v;
+        return rings.empty() ? v : v - static_cast<double>(rings.at(i, j, k));
     };
     const int threads = opt.threads > 0 ? opt.threads : 0;
     for (int r = 0; r < std::max(1, opt.rounds); ++r) {
@@ -622,6 +621,7 @@ RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spac
     const double slice_mb = double(dims.slice()) * 4.0 / 1048576.0;
     const std::size_t H = std::min<std::size_t>(dims.nz, std::max<std::size_t>(need + 16, static_cast<std::size_t>(opt.slab_memory_mb / slice_mb)));
     std::vector<float> ring(H * dims.slice());
+    const RingLookup rings = opt.rings ? RingLookup(*opt.rings, dims, spacing) : RingLookup();
     std::vector<std::ptrdiff_t> slot_slice(H, -1);
     RefineReport rep;
     const int threads = opt.threads > 0 ? opt.threads :
@@ -663,13 +663,7 @@ RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spac
                 for (std::size_t q = k; q < e; ++q) {
                     float* dst = ring.data() + (q % H) * dims.slice();
                     std::copy(slab.slice(q - k), slab.slice(q - k) + dims.slice(), dst);
-                    if (opt.rings && !opt.rings->offset.empty()) {
-                        const double z = (double(q) + 0.5) * spacing.z;
-                        for (std::size_t jj = 0; jj < dims.ny; ++jj)
-                            for (std::size_t ii = 0; ii < dims.nx; ++ii)
-                                dst[jj * dims.nx + ii] -= static_cast<float>(
-                                    opt.rings->at((double(ii) + 0.5) * spacing.x, (double(jj) + 0.5) * spacing.y, z));
-                    }
+                    rings.subtract(dst, q);
                     slot_slice[q % H] = static_cast<std::ptrdiff_t>(q);
                 }
                 ++rep.slabs_read;

@@ -116,7 +116,9 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
         clock.done(k > 1 ? "read_downsample" : "read");
         progress.report(0.05);
         PreprocessOptions po = opt.preprocess;
+        // Rings and the splash mask serve the refinement only.
         po.measure_rings = opt.preprocess.measure_rings || (opt.refine && opt.ring_correction);
+        po.splash_mask = opt.preprocess.splash_mask && opt.refine;
         pre = preprocess(gray, po, progress.sub(0.05, 0.3, "preprocess"));
         rep.preprocess = pre.report;
         clock.done("preprocess");
