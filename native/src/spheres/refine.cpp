@@ -409,12 +409,16 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
         // The excluded voxels (splashes) are left out once the start is a
         // fit: from a detection that is a voxel or more off, half a shell
         // (a splash and the wall) can leave too little edge to find the way.
-        // A splash over most of the shell leaves too little edge to fit at
-        // all: the robust fit on the whole shell is the better of two bad choices.
+        // A splash over most of the shell (three quarters) leaves too little
+        // edge to fit at all: the robust fit on the whole shell is the better
+        // of two bad choices. Half a shell still fits well (one `medium` bead
+        // 8.1 -> 2.5 um; falling back from half: centre RMS 1.48 / 1.45 um on
+        // seeds 1 / 2, from three quarters 1.35 / 1.36 um); where it does
+        // not, the blur runs off and the check after the passes falls back.
         std::size_t n_masked = 0;
         auto S = gather(at, job.G, p, w, o.max_samples, nbrs, o.container, margin,
                         refit && use_mask ? o.excluded : nullptr, &n_masked);
-        if (n_masked > S.size()) S = gather(at, job.G, p, w, o.max_samples, nbrs, o.container, margin, nullptr), n_masked = 0;
+        if (n_masked > 3 * S.size()) S = gather(at, job.G, p, w, o.max_samples, nbrs, o.container, margin, nullptr), n_masked = 0;
         if (S.size() < 50) return start;
         const bool blur_bent = refit && job.blur_um > 0 && p.s < job.blur_um / 1.5;
         if (pass == 0 && (n_masked || blur_bent) && job.blur_um > 0) {
