@@ -137,8 +137,6 @@ struct RingProfile {
     double slice_um = 0;        // slice thickness of the image measured (any scale may use the profile)
     std::size_t bins = 0, nz = 0;
     std::vector<float> offset;  // nz x bins, gray; empty: none measured
-    // Offset at a point (micrometres), interpolated in radius; 0 beyond the profile.
-    double at(double x_um, double y_um, double z_um) const;
     double max_abs() const {
         double m = 0;
         for (float v : offset) m = std::max(m, double(std::abs(v)));

@@ -22,6 +22,7 @@
 // below the bottom (kept to the contrast).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "tomodem/preprocess.hpp"
@@ -65,19 +66,22 @@ RingProfile estimate_rings(const Volume<float>& gray, const Volume<uint8_t>& bin
     // voxel changed no figure on `medium` and cost a float copy of the volume).
     const double contrast = levels.glass_level - levels.void_level;
     // Per slice: sums of the residual and of its square, and counts, per radial bin.
+    // Radial bin of each column (nearest bin centre), the same in every slice.
+    std::vector<std::uint32_t> column_bin(d.slice());
+    for (std::size_t j = 0; j < d.ny; ++j)
+        for (std::size_t i = 0; i < d.nx; ++i)
+            column_bin[j * d.nx + i] = static_cast<std::uint32_t>(
+                std::hypot((double(i) + 0.5) * s.x - rp.centre_x_um, (double(j) + 0.5) * s.y - rp.centre_y_um) / rp.bin_um + 0.5);
     std::vector<double> sum(d.nz * rp.bins, 0.0), sum2(d.nz * rp.bins, 0.0), cnt(d.nz * rp.bins, 0.0);
     for (std::size_t k = 0; k < d.nz; ++k) {
         const double shift = std::isfinite(threshold_per_slice[k]) ? threshold_per_slice[k] - levels.threshold : 0.0;
-        for (std::size_t j = 0; j < d.ny; ++j) {
-            const double dy = (double(j) + 0.5) * s.y - rp.centre_y_um;
-            for (std::size_t i = 0; i < d.nx; ++i) {
-                const std::size_t p = gray.index(i, j, k);
-                if (inside && !(*inside)[p]) continue;
-                const double dx = (double(i) + 0.5) * s.x - rp.centre_x_um;
-                const auto b = static_cast<std::size_t>(std::hypot(dx, dy) / rp.bin_um + 0.5);
-                const double r = gray.data()[p] - (levels.void_level + shift + (binary.data()[p] ? contrast : 0.0));
-                sum[k * rp.bins + b] += r, sum2[k * rp.bins + b] += r * r, cnt[k * rp.bins + b] += 1;
-            }
+        const double void_k = levels.void_level + shift;
+        for (std::size_t c = 0; c < d.slice(); ++c) {
+            const std::size_t p = k * d.slice() + c;
+            if (inside && !(*inside)[p]) continue;
+            const double r = gray.data()[p] - (void_k + (binary.data()[p] ? contrast : 0.0));
+            const std::size_t b = k * rp.bins + column_bin[c];
+            sum[b] += r, sum2[b] += r * r, cnt[b] += 1;
         }
     }
     // Windows of 13 slices (rings change slowly along z), then the radial trend out.
@@ -104,17 +108,6 @@ RingProfile estimate_rings(const Volume<float>& gray, const Volume<uint8_t>& bin
         }
     }
     return rp;
-}
-
-double RingProfile::at(double x_um, double y_um, double z_um) const {
-    if (offset.empty() || !(slice_um > 0) || !(z_um >= 0)) return 0.0;
-    const auto k = static_cast<std::size_t>(z_um / slice_um);
-    if (k >= nz) return 0.0;
-    const double t = std::hypot(x_um - centre_x_um, y_um - centre_y_um) / bin_um;
-    const auto b = static_cast<std::size_t>(t);
-    if (b + 1 >= bins) return 0.0;
-    const float* off = &offset[k * bins];
-    return off[b] + (t - double(b)) * (off[b + 1] - off[b]);
 }
 
 RingLookup::RingLookup(const RingProfile& rp, const Dims& dims, const Spacing& sp) {
@@ -146,12 +139,9 @@ void RingLookup::subtract(float* slice, std::size_t k) const {
 }
 
 void subtract_rings(Volume<float>& gray, const RingProfile& rp) {
-    if (rp.offset.empty()) return;
-    const Spacing s = gray.spacing();
-    for (std::size_t k = 0; k < gray.nz(); ++k)
-        for (std::size_t j = 0; j < gray.ny(); ++j)
-            for (std::size_t i = 0; i < gray.nx(); ++i)
-                gray(i, j, k) -= static_cast<float>(rp.at((double(i) + 0.5) * s.x, (double(j) + 0.5) * s.y, (double(k) + 0.5) * s.z));
+    const RingLookup lookup(rp, gray.dims(), gray.spacing());
+    if (lookup.empty()) return;
+    for (std::size_t k = 0; k < gray.nz(); ++k) lookup.subtract(gray.slice(k), k);
 }
 
 }  // namespace tomodem

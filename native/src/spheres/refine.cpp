@@ -402,6 +402,8 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
         return f.ok && f.bin > f.bout && f.s > 0.15 * job.voxel && f.s < 0.5 * start.R &&
                std::abs(f.R - start.R) < 0.35 * start.R + w0 && shift < 0.35 * start.R + w0;
     };
+    // A blur below 1/1.5 of the beads' median: the fit bent to a splash.
+    auto blur_low = [&](const Fit& f) { return job.blur_um > 0 && f.s < job.blur_um / 1.5; };
     // Shells re-centred on the last fit until it stops moving (a bad cut at
     // the detection scale can start the fit a voxel or more off).
     bool masked = false;
@@ -420,8 +422,7 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
                         refit && use_mask ? o.excluded : nullptr, &n_masked);
         if (n_masked > 3 * S.size()) S = gather(at, job.G, p, w, o.max_samples, nbrs, o.container, margin, nullptr), n_masked = 0;
         if (S.size() < 50) return start;
-        const bool blur_bent = refit && job.blur_um > 0 && p.s < job.blur_um / 1.5;
-        if (pass == 0 && (n_masked || blur_bent) && job.blur_um > 0) {
+        if (pass == 0 && job.blur_um > 0 && (n_masked || (refit && blur_low(p)))) {
             // The last fit saw the splash: its blur and fringe may have bent
             // to it (a 6 um blur for a 29 um one); start from the scanner's
             // blur, the fringe and levels follow from it (solve_levels).
@@ -442,7 +443,7 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
     }
     // What is left of a shell under a splash can let the blur run off (a
     // splash over a small bead): then the whole shell, splash and all.
-    const bool blur_off = job.blur_um > 0 && (p.s > 1.5 * job.blur_um || p.s < job.blur_um / 1.5);
+    const bool blur_off = blur_low(p) || (job.blur_um > 0 && p.s > 1.5 * job.blur_um);
     if (masked && (!plausible(p) || blur_off)) return refine_one(at, job, start, nbrs, last, false);
     const bool ok = plausible(p);
     if (!ok) {

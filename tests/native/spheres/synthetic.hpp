@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "tomodem/beads.hpp"
 #include "tomodem/distance.hpp"
 #include "tomodem/preprocess.hpp"
 #include "tomodem/volume.hpp"
@@ -171,6 +172,30 @@ inline std::vector<SynthBead> touching_lattice(double r, double gap, std::size_t
                 b.push_back({n / 2.0 + (i - 0.5) * step + U(rng), n / 2.0 + (j - 0.5) * step + U(rng),
                              n / 2.0 + (k - 0.5) * step + U(rng), r + 0.6 * U(rng)});
     return b;
+}
+
+// Errors (voxels) of the detected beads against the truth: for each truth
+// bead the nearest detected centre, counted when within half its radius.
+struct MatchErrors {
+    int found = 0, missed = 0;
+    double sc = 0, sr = 0, br = 0;  // sums of squared centre / radius errors, of radius errors
+};
+inline void add_match_errors(const std::vector<SynthBead>& truth, const BeadList& got, MatchErrors& s) {
+    for (const auto& t : truth) {
+        double bd = 1e30;
+        const Bead* best = nullptr;
+        for (const Bead& g : got) {
+            const double d = std::hypot(g.centre_um[0] - t.x, g.centre_um[1] - t.y, g.centre_um[2] - t.z);
+            if (d < bd) bd = d, best = &g;
+        }
+        if (!best || bd > 0.5 * t.r) {
+            ++s.missed;
+            continue;
+        }
+        ++s.found;
+        const double dr = best->radius_um - t.r;
+        s.sc += bd * bd, s.sr += dr * dr, s.br += dr;
+    }
 }
 
 }  // namespace tomodem::testing

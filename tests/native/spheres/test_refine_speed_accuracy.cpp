@@ -21,29 +21,6 @@ using testing::touching_lattice;
 using testing::SynthBead;
 using testing::SynthOptions;
 
-struct Score {
-    int found = 0, missed = 0;
-    double sc = 0, sr = 0, br = 0;  // sums of squared centre / radius errors, radius bias (voxels)
-};
-
-void score(const std::vector<SynthBead>& truth, const BeadList& got, Score& s) {
-    for (const auto& t : truth) {
-        double bd = 1e30;
-        const Bead* best = nullptr;
-        for (const Bead& g : got) {
-            const double d = std::hypot(g.centre_um[0] - t.x, g.centre_um[1] - t.y, g.centre_um[2] - t.z);
-            if (d < bd) bd = d, best = &g;
-        }
-        if (!best || bd > 0.5 * t.r) {
-            ++s.missed;
-            continue;
-        }
-        ++s.found;
-        const double dr = best->radius_um - t.r;
-        s.sc += bd * bd, s.sr += dr * dr, s.br += dr;
-    }
-}
-
 struct Pooled {
     double rms_c, rms_r, bias_r;
     int found, missed;
@@ -51,7 +28,7 @@ struct Pooled {
 };
 
 Pooled run_lattices(int downsample, double fringe) {
-    Score s;
+    testing::MatchErrors s;
     std::size_t failed = 0;
     for (unsigned seed = 1; seed <= 4; ++seed) {
         SynthOptions o;
@@ -63,7 +40,7 @@ Pooled run_lattices(int downsample, double fringe) {
         so.downsample = downsample;
         so.threads = 1;
         const auto r = segment_volume(render(truth, o), so);
-        score(truth, r.beads, s);
+        testing::add_match_errors(truth, r.beads, s);
         failed += r.report.refine.failed;
     }
     Pooled p{std::sqrt(s.sc / std::max(1, s.found)), std::sqrt(s.sr / std::max(1, s.found)), s.br / std::max(1, s.found),

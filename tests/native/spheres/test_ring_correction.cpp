@@ -100,21 +100,17 @@ TEST(RingCorrection, MeasuresTheRingsAndLittleElse) {
 }
 
 double centre_rms(bool rings, bool correct) {
-    double s2 = 0;
-    int n = 0;
+    testing::MatchErrors m;
     for (unsigned seed = 1; seed <= 2; ++seed) {
         const auto truth = lattice27(seed);
         SegmentOptions so;
         so.threads = 1;
         so.ring_correction = correct;
         const auto r = segment_volume(lattice_with_rings(seed, rings), so);
-        for (const SynthBead& t : truth) {
-            double bd = 1e30;
-            for (const Bead& b : r.beads) bd = std::min(bd, std::hypot(b.centre_um[0] - t.x, b.centre_um[1] - t.y, b.centre_um[2] - t.z));
-            if (bd < 0.5 * t.r) s2 += bd * bd, ++n;
-        }
+        testing::add_match_errors(truth, r.beads, m);
     }
-    const double rms = std::sqrt(s2 / std::max(1, n));
+    const int n = m.found;
+    const double rms = std::sqrt(m.sc / std::max(1, n));
     std::printf("rings %d corrected %d: %d of 54 found, centre rms %.4f voxel\n", int(rings), int(correct), n, rms);
     EXPECT_EQ(n, 54);
     return rms;

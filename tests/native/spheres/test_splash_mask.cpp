@@ -3,7 +3,7 @@
 // (35-70 gray, 1.5-5 voxels wide, on a contrast of 15 and noise 14), must be
 // masked where they add more than a few gray, clean glass and its fringe
 // must not be, and the refined centres must come back to the accuracy of a
-// splash-free image. (Measured: clean 0.043, splashes unmasked 0.079,
+// splash-free image. (Measured: clean 0.044, splashes unmasked 0.077,
 // masked 0.047 voxel.)
 #include <gtest/gtest.h>
 
@@ -100,7 +100,7 @@ struct Rms {
 
 Rms refined_errors(bool with_splashes, bool mask) {
     Rms e;
-    double sc = 0, sr = 0;
+    testing::MatchErrors m;
     for (unsigned seed = 1; seed <= 3; ++seed) {
         const auto truth = touching_lattice(9.5, 0.3, 48, seed);
         Volume<float> g = render(truth, lattice_options(seed));
@@ -109,21 +109,11 @@ Rms refined_errors(bool with_splashes, bool mask) {
         so.threads = 1;
         so.preprocess.splash_mask = mask;
         const auto r = segment_volume(g, so);
-        for (const auto& t : truth) {
-            double bd = 1e30;
-            const Bead* best = nullptr;
-            for (const Bead& b : r.beads) {
-                const double d = std::hypot(b.centre_um[0] - t.x, b.centre_um[1] - t.y, b.centre_um[2] - t.z);
-                if (d < bd) bd = d, best = &b;
-            }
-            if (!best || bd > 0.5 * t.r) continue;
-            ++e.found;
-            sc += bd * bd;
-            sr += (best->radius_um - t.r) * (best->radius_um - t.r);
-        }
+        testing::add_match_errors(truth, r.beads, m);
     }
-    e.centre = std::sqrt(sc / std::max(1, e.found));
-    e.radius = std::sqrt(sr / std::max(1, e.found));
+    e.found = m.found;
+    e.centre = std::sqrt(m.sc / std::max(1, e.found));
+    e.radius = std::sqrt(m.sr / std::max(1, e.found));
     std::printf("splashes %d mask %d: found %d of 24, centre rms %.4f, radius rms %.4f (voxels)\n", int(with_splashes),
                 int(mask), e.found, e.centre, e.radius);
     return e;
@@ -131,8 +121,8 @@ Rms refined_errors(bool with_splashes, bool mask) {
 
 // Two beads of each eight carry a splash on their edge. Without the mask their
 // centres are pulled towards it; with it they come back close to the
-// accuracy of the splash-free image (measured: centre RMS 0.043 voxel
-// splash-free, 0.079 with the splashes unmasked, 0.047 masked).
+// accuracy of the splash-free image (measured: centre RMS 0.044 voxel
+// splash-free, 0.077 with the splashes unmasked, 0.047 masked).
 TEST(SplashMask, RefinedCentresComeBackToTheSplashFreeAccuracy) {
     const Rms clean = refined_errors(false, true);
     const Rms bent = refined_errors(true, false);
