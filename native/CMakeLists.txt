@@ -69,6 +69,10 @@ tomodem_concern(analysis io container dem spheres volume plot)
 
 # sqrt without the errno branch in the contact loop (nothing there reads errno).
 target_compile_options(tomodem_dem PRIVATE -fno-math-errno)
+# The refinement's model loop vectorises only without sqrt's errno call and
+# with its selects if-converted (no trapping compares); nothing reads errno
+# or the floating-point exception flags there.
+target_compile_options(tomodem_spheres PRIVATE -fno-math-errno -fno-trapping-math)
 
 # Everything, for the final binaries.
 add_library(tomodem_all INTERFACE)

@@ -39,14 +39,24 @@ std::vector<float> gaussian_kernel(double sigma_vox) {
     return k;
 }
 
+// The edge-replicated line is convolved tap by tap, so the inner loop runs
+// over the line and vectorises; each output still sums its taps in order
+// from -r to r (float products, double sums), as a per-output loop would.
 void convolve_line(const float* in, float* out, std::size_t n, const std::vector<float>& k) {
     const int r = static_cast<int>(k.size() / 2);
     const auto last = static_cast<std::ptrdiff_t>(n) - 1;
-    for (std::ptrdiff_t p = 0; p <= last; ++p) {
-        double acc = 0;
-        for (int t = -r; t <= r; ++t) acc += k[t + r] * in[std::clamp<std::ptrdiff_t>(p + t, 0, last)];
-        out[p] = static_cast<float>(acc);
+    thread_local std::vector<float> pad;
+    thread_local std::vector<double> acc;
+    pad.resize(n + 2 * r), acc.assign(n, 0.0);
+    for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(pad.size()); ++i)
+        pad[i] = in[std::clamp<std::ptrdiff_t>(i - r, 0, last)];
+    for (int t = 0; t <= 2 * r; ++t) {
+        const float kt = k[t];
+        const float* src = pad.data() + t;
+        double* a = acc.data();
+        for (std::size_t p = 0; p < n; ++p) a[p] += kt * src[p];
     }
+    for (std::size_t p = 0; p < n; ++p) out[p] = static_cast<float>(acc[p]);
 }
 
 // Convolves v in place along one axis (0 x, 1 y, 2 z).

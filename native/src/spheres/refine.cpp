@@ -2,11 +2,13 @@
 // tomodem/spheres.hpp.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <numeric>
 
 #include "tomodem/eigen.hpp"
+#include "tomodem/normal_cdf.hpp"
 #include "tomodem/preprocess.hpp"
 #include "tomodem/spheres.hpp"
 
@@ -33,6 +35,19 @@ struct Sample {
     double FN;          // sum over neighbours of their fringe f_j F_j
 };
 
+// A shell's samples, one array per field (the model loop vectorises over them).
+struct Shell {
+    std::vector<double> x, y, z, v, PN, FN;
+    std::size_t size() const { return x.size(); }
+    bool empty() const { return x.empty(); }
+    void reserve(std::size_t n) {
+        for (auto* a : {&x, &y, &z, &v, &PN, &FN}) a->reserve(n);
+    }
+    void push_back(const Sample& q) {
+        x.push_back(q.x), y.push_back(q.y), z.push_back(q.z), v.push_back(q.v), PN.push_back(q.PN), FN.push_back(q.FN);
+    }
+};
+
 struct Geometry {
     Dims dims;
     Spacing sp;
@@ -40,49 +55,6 @@ struct Geometry {
 };
 
 inline double Phi(double u) { return 0.5 * std::erfc(-u / std::numbers::sqrt2); }
-
-// Phi(u) and the Gaussian g(u) = exp(-u^2/2) / sqrt(2 pi) from one exp: the
-// rational approximations of erf and erfc of Cephes ndtr.c (S. L. Moshier,
-// Cephes Math Library 2.2, BSD; as in SciPy), where erfc(x) = exp(-x^2) P/Q
-// shares g's exponential (x = |u| / sqrt 2, x^2 = u^2 / 2). Against
-// 0.5 std::erfc(-u / sqrt 2): absolute error of Phi below 3e-16, relative
-// below 2e-14 for |u| < 8 and 3e-13 for |u| < 40 (checked on a 1e-4 grid).
-struct PhiG {
-    double Phi, g;
-};
-inline PhiG phi_g(double u) {
-    const double e = std::exp(-0.5 * u * u);
-    const double x = u * (1.0 / std::numbers::sqrt2);
-    const double z = std::abs(x);
-    double phi;
-    if (z < 1.0) {
-        const double t = x * x;
-        const double num = (((9.60497373987051638749E0 * t + 9.00260197203842689217E1) * t + 2.23200534594684319226E3) * t +
-                            7.00332514112805075473E3) * t + 5.55923013010394962768E4;
-        const double den = ((((t + 3.35617141647503099647E1) * t + 5.21357949780152679795E2) * t + 4.59432382970980127987E3) * t +
-                            2.26290000613890934246E4) * t + 4.92673942608635921086E4;
-        phi = 0.5 + 0.5 * (x * num / den);
-    } else {
-        double ec;
-        if (z < 8.0) {
-            const double num = (((((((2.46196981473530512524E-10 * z + 5.64189564831068821977E-1) * z + 7.46321056442269912687E0) * z +
-                                    4.86371970985681366614E1) * z + 1.96520832956077098242E2) * z + 5.26445194995477358631E2) * z +
-                                 9.34528527171957607540E2) * z + 1.02755188689515710272E3) * z + 5.57535335369399327526E2;
-            const double den = (((((((z + 1.32281951154744992508E1) * z + 8.67072140885989742329E1) * z + 3.54937778887819891062E2) * z +
-                                   9.75708501743205489753E2) * z + 1.82390916687909736289E3) * z + 2.24633760818710981792E3) * z +
-                                1.65666309194161350182E3) * z + 5.57535340817727675546E2;
-            ec = e * num / den;
-        } else {
-            const double num = ((((5.64189583547755073984E-1 * z + 1.27536670759978104416E0) * z + 5.01905042251180477414E0) * z +
-                                 6.16021097993053585195E0) * z + 7.40974269950448939160E0) * z + 2.97886665372100240670E0;
-            const double den = (((((z + 2.26052863220117276590E0) * z + 9.39603524938001434673E0) * z + 1.20489539808096656605E1) * z +
-                                 1.70814450747565897222E1) * z + 9.60896809063285878198E0) * z + 3.36907645100081516050E0;
-            ec = e * num / den;
-        }
-        phi = x < 0 ? 0.5 * ec : 1.0 - 0.5 * ec;
-    }
-    return {phi, kInvSqrt2Pi * e};
-}
 
 // P and its derivatives for the shell (terms in R + rho dropped), and the
 // fringe basis F = -s^2 lap P = g(u) (s + R u) / rho (the phantom's and the
@@ -120,14 +92,20 @@ inline void ball_PF(double rho, double R, double s, double& P, double& F) {
 }
 
 // Linear levels (b_in, b_out, f) for fixed geometry.
-void solve_levels(const std::vector<Sample>& S, Fit& p, bool fringe) {
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+void solve_levels(const Shell& S, Fit& p, bool fringe) {
     double s00 = 0, s01 = 0, s02 = 0, s11 = 0, s12 = 0, s22 = 0, r0 = 0, r1 = 0, r2 = 0;
-    for (const Sample& q : S) {
-        const double dx = q.x - p.c[0], dy = q.y - p.c[1], dz = q.z - p.c[2];
+    const double cx = p.c[0], cy = p.c[1], cz = p.c[2], R = p.R, s = p.s;
+    const double fringe_on = fringe ? 1.0 : 0.0;
+    const double *X = S.x.data(), *Y = S.y.data(), *Z = S.z.data(), *V = S.v.data(), *PN = S.PN.data(), *FN = S.FN.data();
+    const std::size_t n = S.size();
+#pragma omp simd reduction(+ : s00, s01, s02, s11, s12, s22, r0, r1, r2)
+    for (std::size_t t = 0; t < n; ++t) {
+        const double dx = X[t] - cx, dy = Y[t] - cy, dz = Z[t] - cz;
         const double rho = std::max(1e-9, std::sqrt(dx * dx + dy * dy + dz * dz));
         double P, F;
-        ball_PF(rho, p.R, p.s, P, F);
-        const double a0 = P + q.PN, a1 = 1.0 - a0, a2 = fringe ? F : 0.0, v = q.v - q.FN;
+        ball_PF(rho, R, s, P, F);
+        const double a0 = P + PN[t], a1 = 1.0 - a0, a2 = fringe_on * F, v = V[t] - FN[t];
         s00 += a0 * a0, s01 += a0 * a1, s02 += a0 * a2, s11 += a1 * a1, s12 += a1 * a2, s22 += a2 * a2;
         r0 += a0 * v, r1 += a1 * v, r2 += a2 * v;
     }
@@ -143,49 +121,122 @@ void solve_levels(const std::vector<Sample>& S, Fit& p, bool fringe) {
     }
 }
 
+// Residuals r and Jacobian J (by parameter: column r at J + r n) of fit f.
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+void evaluate_model(const Shell& S, const Fit& f, bool fringe, double* r, double* J) {
+    const double A = f.bin - f.bout;
+    const double fr = f.f, is = 1.0 / f.s, R = f.R, s = f.s, bout = f.bout;
+    const double cx = f.c[0], cy = f.c[1], cz = f.c[2];
+    const double fringe_on = fringe ? 1.0 : 0.0;  // a select on the bool does not vectorise
+    const std::size_t n = S.size();
+    const double *X = S.x.data(), *Y = S.y.data(), *Z = S.z.data(), *V = S.v.data(), *PN = S.PN.data(), *FN = S.FN.data();
+#pragma omp simd
+    for (std::size_t t = 0; t < n; ++t) {
+        const double dx = X[t] - cx, dy = Y[t] - cy, dz = Z[t] - cz;
+        const double rho = std::max(1e-9, std::sqrt(dx * dx + dy * dy + dz * dz));
+        const double ir = 1.0 / rho;
+        const Ball b = ball(rho, ir, R, s, is);
+        const double U = b.P + PN[t];
+        r[t] = V[t] - (bout + A * U + fr * b.F + FN[t]);
+        const double dm = (A * b.drho + fr * b.dF_drho) * ir;
+        double* j = &J[t];  // by parameter: parameter r at j[r * n]
+        j[0] = -dm * dx, j[n] = -dm * dy, j[2 * n] = -dm * dz;
+        j[3 * n] = A * b.dR + fr * b.dF_dR;
+        j[4 * n] = A * b.ds + fr * b.dF_ds;
+        j[5 * n] = fringe_on * b.F;
+        j[6 * n] = U;
+        j[7 * n] = 1.0 - U;
+    }
+}
+
+// The 2 x 4 dot products of rows a0, a1 with b0..b3 over m samples, added to
+// out: eight independent sums, so the FMAs do not wait on one another.
+inline void dots_2x4(const double* a0, const double* a1, const double* const b[4], std::size_t m, double out[2][4]) {
+    double s00 = 0, s01 = 0, s02 = 0, s03 = 0, s10 = 0, s11 = 0, s12 = 0, s13 = 0;
+    const double *b0 = b[0], *b1 = b[1], *b2 = b[2], *b3 = b[3];
+#pragma omp simd reduction(+ : s00, s01, s02, s03, s10, s11, s12, s13)
+    for (std::size_t t = 0; t < m; ++t) {
+        s00 += a0[t] * b0[t], s01 += a0[t] * b1[t], s02 += a0[t] * b2[t], s03 += a0[t] * b3[t];
+        s10 += a1[t] * b0[t], s11 += a1[t] * b1[t], s12 += a1[t] * b2[t], s13 += a1[t] * b3[t];
+    }
+    out[0][0] += s00, out[0][1] += s01, out[0][2] += s02, out[0][3] += s03;
+    out[1][0] += s10, out[1][1] += s11, out[1][2] += s12, out[1][3] += s13;
+}
+
+// Normal equations H = J^T W J (lower triangle) and g = J^T W r of the
+// Jacobian J by parameter (column r at J + r n), over blocks of samples that
+// stay in the first-level cache (36 passes over the whole of a J larger than
+// the cache cost as much as the model itself).
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+void normal_equations(const double* J, const double* w, const double* res, std::size_t n, double h[8][8], double g[8]) {
+    constexpr int np = 8;
+    constexpr std::size_t kBlock = 256;
+    double H[np][np] = {}, G[np][4] = {};
+    alignas(32) double WJ[np][kBlock];
+    for (std::size_t t0 = 0; t0 < n; t0 += kBlock) {
+        const std::size_t m = std::min(kBlock, n - t0);
+        for (int r = 0; r < np; ++r) {
+            const double* jr = J + r * n + t0;
+#pragma omp simd
+            for (std::size_t t = 0; t < m; ++t) WJ[r][t] = w[t0 + t] * jr[t];
+        }
+        const double* lo[4] = {J + 0 * n + t0, J + 1 * n + t0, J + 2 * n + t0, J + 3 * n + t0};
+        const double* hi[4] = {J + 4 * n + t0, J + 5 * n + t0, J + 6 * n + t0, J + 7 * n + t0};
+        const double* rs[4] = {res + t0, res + t0, res + t0, res + t0};
+        for (int r = 0; r < np; r += 2) {
+            double out[2][4] = {};
+            dots_2x4(WJ[r], WJ[r + 1], lo, m, out);  // columns 0..3
+            for (int c = 0; c < 4; ++c) H[r][c] += out[0][c], H[r + 1][c] += out[1][c];
+            if (r >= 4) {
+                double o2[2][4] = {};
+                dots_2x4(WJ[r], WJ[r + 1], hi, m, o2);  // columns 4..7
+                for (int c = 0; c < 4; ++c) H[r][4 + c] += o2[0][c], H[r + 1][4 + c] += o2[1][c];
+            }
+            double og[2][4] = {};
+            dots_2x4(WJ[r], WJ[r + 1], rs, m, og);  // g (the same sum four times: the kernel's shape)
+            G[r][0] += og[0][0], G[r + 1][0] += og[1][0];
+        }
+    }
+    for (int r = 0; r < np; ++r) {
+        g[r] = G[r][0];
+        for (int c = 0; c <= r; ++c) h[r][c] = H[r][c];
+    }
+}
+
 // Robust Levenberg-Marquardt on (cx, cy, cz, R, s, f, b_in, b_out).
 // One model evaluation per sample and trial step: it yields the residual
 // and the Jacobian row, both kept when the step is accepted, so the Huber
 // weights, the cost and the normal equations of the next iteration need
 // no further model evaluation.
-Fit levenberg_marquardt(const std::vector<Sample>& S, Fit p, bool fringe, int max_iter, double step_tol_um) {
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double step_tol_um) {
     constexpr int np = 8;
     const std::size_t n = S.size();
     std::vector<double> res(n), trial(n), w(n, 1.0), a(n);
-    // Jacobians of p and of the trial, and w J (per-thread scratch, kept between calls)
-    thread_local std::vector<double> J, Jt, WJ;
-    J.resize(n * np), Jt.resize(n * np), WJ.resize(n * np);
-    // Residuals and Jacobian rows of fit f.
+    // Jacobians of p and of the trial, by sample (per-thread scratch, kept between calls)
+    thread_local std::vector<double> J, Jt;
+    J.resize(n * np), Jt.resize(n * np);
     auto evaluate = [&](const Fit& f, std::vector<double>& r_out, std::vector<double>& J_out) {
-        const double A = f.bin - f.bout;
-        const double fr = f.f, is = 1.0 / f.s;
-        for (std::size_t t = 0; t < n; ++t) {
-            const Sample& q = S[t];
-            const double dx = q.x - f.c[0], dy = q.y - f.c[1], dz = q.z - f.c[2];
-            const double rho = std::max(1e-9, std::sqrt(dx * dx + dy * dy + dz * dz));
-            const double ir = 1.0 / rho;
-            const Ball b = ball(rho, ir, f.R, f.s, is);
-            const double U = b.P + q.PN;
-            r_out[t] = q.v - (f.bout + A * U + fr * b.F + q.FN);
-            const double dm = (A * b.drho + fr * b.dF_drho) * ir;
-            double* j = &J_out[t];  // parameter r at j[r * n]
-            j[0] = -dm * dx, j[n] = -dm * dy, j[2 * n] = -dm * dz;
-            j[3 * n] = A * b.dR + fr * b.dF_dR;
-            j[4 * n] = A * b.ds + fr * b.dF_ds;
-            j[5 * n] = fringe ? b.F : 0.0;
-            j[6 * n] = U;
-            j[7 * n] = 1.0 - U;
-        }
+       
+        evaluate_model(S, f, fringe, r_out.data(), J_out.data());
     };
     auto weighted_cost = [&](const std::vector<double>& r) {
         double ss = 0;
-        for (std::size_t t = 0; t < r.size(); ++t) ss += w[t] * r[t] * r[t];
+        const double *pr = r.data(), *pw = w.data();
+#pragma omp simd reduction(+ : ss)
+        for (std::size_t t = 0; t < r.size(); ++t) ss += pw[t] * pr[t] * pr[t];
         return ss;
     };
     auto update_weights = [&]() {
-        for (std::size_t t = 0; t < res.size(); ++t) a[t] = std::abs(res[t]);
-        std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
-        const double scale = std::max(1e-9, 1.4826 * a[a.size() / 2]);
+        // The robust scale (1.4826 x the median absolute residual) from at
+        // most 4096 of the residuals, evenly spread: its relative error, about
+        // 2 %, moves the Huber corner no more than the noise does, and the
+        // selection over every residual cost as much as the model.
+        const std::size_t stride = (res.size() + 4095) / 4096;
+        std::size_t m = 0;
+        for (std::size_t t = 0; t < res.size(); t += stride) a[m++] = std::abs(res[t]);
+        std::nth_element(a.begin(), a.begin() + m / 2, a.begin() + m);
+        const double scale = std::max(1e-9, 1.4826 * a[m / 2]);
         const double k = 2.0 * scale;  // Huber
         for (std::size_t t = 0; t < res.size(); ++t) w[t] = std::abs(res[t]) <= k ? 1.0 : k / std::abs(res[t]);
     };
@@ -194,30 +245,13 @@ Fit levenberg_marquardt(const std::vector<Sample>& S, Fit p, bool fringe, int ma
     double cost = weighted_cost(res);
     double lambda = 1e-3;
     for (int it = 0; it < max_iter; ++it) {
-        // Normal equations from the columns of J (stored by parameter):
-        // dot products with four partial sums, in a fixed order.
-        for (int r = 0; r < np; ++r) {
-            const double* jr = &J[r * n];
-            double* wr = &WJ[r * n];
-            for (std::size_t t = 0; t < n; ++t) wr[t] = w[t] * jr[t];
-        }
-        auto dot = [n](const double* x, const double* y) {
-            double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-            std::size_t t = 0;
-            for (; t + 4 <= n; t += 4) {
-                s0 += x[t] * y[t];
-                s1 += x[t + 1] * y[t + 1];
-                s2 += x[t + 2] * y[t + 2];
-                s3 += x[t + 3] * y[t + 3];
-            }
-            for (; t < n; ++t) s0 += x[t] * y[t];
-            return (s0 + s1) + (s2 + s3);
-        };
+        double h[np][np], gs[np];
+        normal_equations(J.data(), w.data(), res.data(), n, h, gs);
         Eigen::Matrix<double, 8, 8> H;
         Eigen::Matrix<double, 8, 1> g;
         for (int r = 0; r < np; ++r) {
-            g(r) = dot(&WJ[r * n], res.data());
-            for (int c = 0; c <= r; ++c) H(r, c) = H(c, r) = dot(&WJ[r * n], &J[c * n]);
+            g(r) = gs[r];
+            for (int c = 0; c <= r; ++c) H(r, c) = H(c, r) = h[r][c];
         }
         if (!fringe) H(5, 5) = 1.0, g(5) = 0.0;
         bool improved = false, converged = false;
@@ -262,6 +296,35 @@ Fit levenberg_marquardt(const std::vector<Sample>& S, Fit p, bool fringe, int ma
     return p;
 }
 
+// Adds the neighbours' blurred glass fractions P and fringes f F to the
+// samples (each within its reach R + 6 s). The samples run in slice order,
+// so each neighbour visits only the samples of the slices it reaches; those
+// within reach are listed first, so the model runs (vectorised) on them alone.
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+void add_neighbours(Shell& S, const std::vector<const Fit*>& nbrs) {
+    thread_local std::vector<std::uint32_t> idx;
+    thread_local std::vector<double> rho, P, F;
+    for (const Fit* nb : nbrs) {
+        const double reach = nb->R + 6 * nb->s;
+        const auto lo = std::lower_bound(S.z.begin(), S.z.end(), nb->c[2] - reach) - S.z.begin();
+        const auto hi = std::upper_bound(S.z.begin(), S.z.end(), nb->c[2] + reach) - S.z.begin();
+        const double cx = nb->c[0], cy = nb->c[1], cz = nb->c[2], R = nb->R, s = nb->s, f = nb->f;
+        idx.resize(static_cast<std::size_t>(hi - lo)), rho.resize(idx.size());
+        std::size_t m = 0;
+        for (std::ptrdiff_t t = lo; t < hi; ++t) {
+            const double dx = S.x[t] - cx, dy = S.y[t] - cy, dz = S.z[t] - cz;
+            const double d2 = dx * dx + dy * dy + dz * dz;
+            idx[m] = static_cast<std::uint32_t>(t), rho[m] = d2;
+            m += d2 <= reach * reach && d2 >= 1e-18;
+        }
+        P.resize(m), F.resize(m);
+        double *pr = rho.data(), *pP = P.data(), *pF = F.data();
+#pragma omp simd
+        for (std::size_t q = 0; q < m; ++q) ball_PF(std::sqrt(pr[q]), R, s, pP[q], pF[q]);
+        for (std::size_t q = 0; q < m; ++q) S.PN[idx[q]] += pP[q], S.FN[idx[q]] += f * pF[q];
+    }
+}
+
 // Whether the mask voxel holding point (x, y, z) um is set (outside: no).
 inline bool excluded_at(const Volume<uint8_t>& m, double x, double y, double z) {
     const Spacing& s = m.spacing();
@@ -272,7 +335,7 @@ inline bool excluded_at(const Volume<uint8_t>& m, double x, double y, double z) 
 
 // Collects the shell samples of bead b (fit p) through at(i, j, k).
 template <class At>
-std::vector<Sample> gather(const At& at, const Geometry& G, const Fit& p, double w, std::size_t max_samples,
+Shell gather(const At& at, const Geometry& G, const Fit& p, double w, std::size_t max_samples,
                            const std::vector<const Fit*>& nbrs, const std::optional<Container>& cont, double wall_margin,
                            const Volume<uint8_t>* excluded, std::size_t* n_excluded = nullptr) {
     const Spacing& sp = G.sp;
@@ -309,24 +372,11 @@ std::vector<Sample> gather(const At& at, const Geometry& G, const Fit& p, double
             }
         }
     const std::size_t stride = std::max<std::size_t>(1, (total + max_samples - 1) / max_samples);
-    std::vector<Sample> S;
+    Shell S;
     S.reserve(total / stride + 1);
-    // Neighbours that can reach a row (their reach R + 6 s), with the x
-    // interval of the row they can reach; the exact test is per sample.
-    struct Near { const Fit* n; double xlo, xhi; };
-    std::vector<Near> near;
-    near.reserve(nbrs.size());
     std::size_t skip = 0;  // samples to skip before the next kept one (counter % stride)
     for (const Run& r : runs) {
         const double y = (r.j + 0.5) * sp.y, z = (r.k + 0.5) * sp.z;
-        near.clear();
-        for (const Fit* n : nbrs) {
-            const double dy = y - n->c[1], dz = z - n->c[2], reach = n->R + 6 * n->s;
-            const double q2 = reach * reach - (dy * dy + dz * dz);
-            if (!(q2 >= -1e-9 * reach * reach)) continue;
-            const double h = std::sqrt(std::max(0.0, q2)) + 1e-6 * reach;  // a hair wide: the exact test decides
-            near.push_back({n, n->c[0] - h, n->c[0] + h});
-        }
         for (std::ptrdiff_t i = r.a; i <= r.b; ++i) {
             if (skip) {
                 --skip;
@@ -351,20 +401,10 @@ std::vector<Sample> gather(const At& at, const Geometry& G, const Fit& p, double
             q.v = at(static_cast<std::size_t>(i), static_cast<std::size_t>(r.j), static_cast<std::size_t>(r.k));
             q.PN = 0.0;
             q.FN = 0.0;
-            for (const Near& nn : near) {
-                if (q.x < nn.xlo || q.x > nn.xhi) continue;
-                const Fit* n = nn.n;
-                const double dx = q.x - n->c[0], dy = q.y - n->c[1], dz = q.z - n->c[2];
-                const double rho = std::sqrt(dx * dx + dy * dy + dz * dz);
-                if (rho > n->R + 6 * n->s || rho < 1e-9) continue;
-                double P, F;
-                ball_PF(rho, n->R, n->s, P, F);
-                q.PN += P;
-                q.FN += n->f * F;
-            }
             S.push_back(q);
         }
     }
+    add_neighbours(S, nbrs);
     return S;
 }
 
