@@ -91,7 +91,12 @@ Container wall_to_container(const WallEstimate& w, const Spacing& s, std::size_t
 
 struct PreprocessOptions {
     DenoiseMethod denoise = DenoiseMethod::Gaussian;
-    double sigma_um = -1;              // denoising width; < 0: from noise and contrast
+    double sigma_um = -1;              // denoising width; < 0: from noise and contrast (block_mean 1)
+                                       // or from the block size (block_mean > 1, below)
+    // The image is a block_mean^3 mean of the scan (segment --downsample K):
+    // the block already smooths, and the automatic width tops it up to one
+    // scan voxel (see preprocess.cpp) instead of the noise rule's width.
+    int block_mean = 1;
     double noise_sigma = -1;           // < 0: estimated
     double threshold = std::numeric_limits<double>::quiet_NaN();  // one gray threshold for all slices
     double layer_um = -1;              // z-layer of the adaptive threshold; < 0: auto; 0: one global threshold

@@ -421,7 +421,18 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
 
     rep.noise_sigma = opt.noise_sigma >= 0 ? opt.noise_sigma : estimate_noise_sigma(gray);
     rep.denoise = opt.denoise;
-    const double s0 = opt.sigma_um >= 0 ? opt.sigma_um : 1.2 * vox;
+    if (opt.block_mean < 1) throw InvalidInput("preprocess: block_mean must be at least 1, got " + std::to_string(opt.block_mean));
+    // A K^3 block mean smooths like a Gaussian of K v / sqrt(12) per axis (v
+    // the scan voxel); the width that tops it up to one scan voxel keeps the
+    // necks between touching beads of 5 detection voxels open. Measured at
+    // K = 2 (detected / 1000 after refinement, medium seeds 1 and 2, and of
+    // 300 on small): 20 um 992 / 979 / 299, 22.5 um 993 / 990 / 299, 25 um
+    // 991 / 994 / 299, 27.5 um 989 / 995 / 292, and the noise rule's 55 um
+    // (one detection voxel) 891 / 871 / 280: it fuses pairs.
+    const bool blocked = opt.block_mean > 1 && opt.sigma_um < 0;
+    const double scan_vox = vox / opt.block_mean;
+    const double s_block = std::max(0.35 * vox, scan_vox * std::sqrt(std::max(0.0, 1.0 - opt.block_mean * opt.block_mean / 12.0)));
+    const double s0 = opt.sigma_um >= 0 ? opt.sigma_um : blocked ? s_block : 1.2 * vox;
     Volume<float> sm = denoise(gray, opt.denoise, s0, rep.noise_sigma);
     rep.sigma_um = s0;
     progress.report(0.2);
@@ -430,7 +441,7 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
         rep.levels = isodata_levels(sample);
         judge_phases(rep.levels, residual_noise(opt.denoise, s0, rep.noise_sigma, s));
     }
-    if (opt.sigma_um < 0 && rep.levels.bimodal && opt.denoise != DenoiseMethod::None) {
+    if (opt.sigma_um < 0 && !blocked && rep.levels.bimodal && opt.denoise != DenoiseMethod::None) {
         // Width that leaves a residual noise of a tenth of the contrast: the
         // noise of a 3D Gaussian mean falls as (4 pi)^(3/4) sigma^(3/2).
         const double c = rep.levels.glass_level - rep.levels.void_level;

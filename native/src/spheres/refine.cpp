@@ -668,6 +668,7 @@ RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spac
     std::vector<float> ring(H * dims.slice());
     const RingLookup rings = opt.rings ? RingLookup(*opt.rings, dims, spacing) : RingLookup();
     std::vector<std::ptrdiff_t> slot_slice(H, -1);
+    Volume<float> slice_buf;
     RefineReport rep;
     const int threads = opt.threads > 0 ? opt.threads :
 #ifdef _OPENMP
@@ -702,17 +703,16 @@ RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spac
                     ++k;
                     continue;
                 }
-                std::size_t e = k;
-                while (e < k1 && e - k < 32 && slot_slice[e % H] != static_cast<std::ptrdiff_t>(e)) ++e;
-                const auto slab = reader.read_slab<float>(k, e - k);
-                for (std::size_t q = k; q < e; ++q) {
-                    float* dst = ring.data() + (q % H) * dims.slice();
-                    std::copy(slab.slice(q - k), slab.slice(q - k) + dims.slice(), dst);
-                    rings.subtract(dst, q);
-                    slot_slice[q % H] = static_cast<std::ptrdiff_t>(q);
-                }
+                // One slice at a time into one reused buffer: a fresh slab
+                // per chunk (up to 32 slices of 10 MB at the paper's size)
+                // cost as much system time in page faults as the fits took.
+                reader.read_slab<float>(k, 1, slice_buf);
+                float* dst = ring.data() + (k % H) * dims.slice();
+                std::copy(slice_buf.slice(0), slice_buf.slice(0) + dims.slice(), dst);
+                rings.subtract(dst, k);
+                slot_slice[k % H] = static_cast<std::ptrdiff_t>(k);
                 ++rep.slabs_read;
-                k = e;
+                ++k;
             }
             job.G.k_begin = k0;
             job.G.k_end = k1;

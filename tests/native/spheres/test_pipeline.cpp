@@ -271,7 +271,8 @@ namespace tomodem {
 namespace {
 
 // Detection loses beads below ~8 voxels of radius (medium at 1/2 scale:
-// 90 % found): an explicit coarse scale is kept but warned about.
+// 99.2 % found, against 99.9 % at full scale): an explicit coarse scale is
+// kept but warned about.
 TEST(Segment, WarnsWhenBeadsAreSmallAtTheDetectionScale) {
     SynthOptions o;
     o.nx = o.ny = o.nz = 48;
