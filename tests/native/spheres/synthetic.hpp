@@ -159,18 +159,19 @@ inline Volume<float> distance_of(const LabelVolume& L) {
     return distance_map(b);
 }
 
-// A small packing: a 2 x 2 x 2 lattice of touching beads of radius about r
-// (voxels) with gap between them, in a cube of side n, jittered by seed.
-inline std::vector<SynthBead> touching_lattice(double r, double gap, std::size_t n, unsigned seed = 1) {
+// A small packing: a side^3 lattice (2 x 2 x 2 by default) of touching beads
+// of radius about r (voxels) with gap between them, centred in a cube of
+// side n, jittered by seed.
+inline std::vector<SynthBead> touching_lattice(double r, double gap, std::size_t n, unsigned seed = 1, int side = 2) {
     std::vector<SynthBead> b;
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> U(-0.5, 0.5);
-    const double step = 2 * r + gap;
-    for (int k = 0; k < 2; ++k)
-        for (int j = 0; j < 2; ++j)
-            for (int i = 0; i < 2; ++i)
-                b.push_back({n / 2.0 + (i - 0.5) * step + U(rng), n / 2.0 + (j - 0.5) * step + U(rng),
-                             n / 2.0 + (k - 0.5) * step + U(rng), r + 0.6 * U(rng)});
+    const double step = 2 * r + gap, mid = 0.5 * (side - 1);
+    for (int k = 0; k < side; ++k)
+        for (int j = 0; j < side; ++j)
+            for (int i = 0; i < side; ++i)
+                b.push_back({n / 2.0 + (i - mid) * step + U(rng), n / 2.0 + (j - mid) * step + U(rng),
+                             n / 2.0 + (k - mid) * step + U(rng), r + 0.6 * U(rng)});
     return b;
 }
 

@@ -352,3 +352,37 @@ TEST(Segment, BrightSplashOnABeadDoesNotDeleteTheBead) {
 
 }  // namespace
 }  // namespace tomodem
+
+namespace tomodem {
+namespace {
+
+// At 1/2 scale beads of 10 voxels are 5 there: the Gaussian on the block
+// mean tops the block's own smoothing (a Gaussian of 2 / sqrt 12 scan
+// voxels) up to one scan voxel (PreprocessOptions::block_mean), and pressed
+// beads stay apart. Pressed 3 x 3 x 3 lattices at the paper's noise and the
+// phantoms' blur, four seeds. (These lattices stay apart at two scan voxels
+// too; on the random packings of `medium` the noise rule's one detection
+// voxel found 891 of 1000 and this rule 993: bench section 30.)
+TEST(Segment, AtHalfScaleTheBlockRuleKeepsPressedBeadsApart) {
+    using testing::add_match_errors;
+    using testing::MatchErrors;
+    MatchErrors m;
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+        SynthOptions o;
+        o.nx = o.ny = o.nz = 64;
+        o.fringe = 18;
+        o.seed = seed;
+        o.psf_sigma = 1.05;  // the phantoms' scanner blur, 29 um at 27.5 um voxels
+        const auto truth = touching_lattice(9.5, -0.3, 64, seed, 3);
+        SegmentOptions so;
+        so.downsample = 2;
+        const auto r = segment_volume(render(truth, o), so);
+        EXPECT_NEAR(r.report.preprocess.sigma_um, std::sqrt(1.0 - 4.0 / 12.0), 1e-9);  // scan voxels of 1 um
+        add_match_errors(truth, r.beads, m);
+    }
+    EXPECT_EQ(m.found, 108);
+    EXPECT_LT(std::sqrt(m.sc / m.found), 0.1);  // centre RMS after refinement, scan voxels (measured 0.051)
+}
+
+}  // namespace
+}  // namespace tomodem

@@ -29,17 +29,7 @@ constexpr std::size_t kN = 64;  // cube side: 27 beads, enough annulus for a rin
 std::vector<Ring> some_rings() { return {{8.3, 1.0, 8.0, 0, 63}, {17.1, 1.5, -7.0, 5, 50}, {26.6, 1.0, 10.0, 10, 63}}; }
 
 // A 3 x 3 x 3 lattice of touching beads of radius about 9.5, jittered by seed.
-std::vector<SynthBead> lattice27(unsigned seed) {
-    std::vector<SynthBead> b;
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> U(-0.5, 0.5);
-    const double r = 9.5, step = 2 * r + 0.3;
-    for (int k = -1; k <= 1; ++k)
-        for (int j = -1; j <= 1; ++j)
-            for (int i = -1; i <= 1; ++i)
-                b.push_back({kN / 2.0 + i * step + U(rng), kN / 2.0 + j * step + U(rng), kN / 2.0 + k * step + U(rng), r + 0.6 * U(rng)});
-    return b;
-}
+std::vector<SynthBead> lattice27(unsigned seed) { return testing::touching_lattice(9.5, 0.3, kN, seed, 3); }
 
 double ring_at(const std::vector<Ring>& rings, double i, double j, std::size_t k, std::size_t n) {
     const double r = std::hypot(i + 0.5 - 0.5 * double(n), j + 0.5 - 0.5 * double(n));
