@@ -335,7 +335,7 @@ inline bool excluded_at(const Volume<uint8_t>& m, double x, double y, double z) 
 
 // Collects the shell samples of bead b (fit p) through at(i, j, k).
 template <class At>
-Shell gather(const At& at, const Geometry& G, const Fit& p, double w, std::size_t max_samples,
+Shell gather(const At& at, const Geometry& G, const Fit& p, double w, std::size_t max_samples, std::size_t min_stride,
                            const std::vector<const Fit*>& nbrs, const std::optional<Container>& cont, double wall_margin,
                            const Volume<uint8_t>* excluded, std::size_t* n_excluded = nullptr) {
     const Spacing& sp = G.sp;
@@ -371,7 +371,7 @@ Shell gather(const At& at, const Geometry& G, const Fit& p, double w, std::size_
                 if (hi >= ir) runs.push_back({j, k, ir, hi}), total += hi - ir + 1;
             }
         }
-    const std::size_t stride = std::max<std::size_t>(1, (total + max_samples - 1) / max_samples);
+    const std::size_t stride = std::max<std::size_t>(min_stride, (total + max_samples - 1) / max_samples);
     Shell S;
     S.reserve(total / stride + 1);
     std::size_t skip = 0;  // samples to skip before the next kept one (counter % stride)
@@ -447,6 +447,14 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
     // Shells re-centred on the last fit until it stops moving (a bad cut at
     // the detection scale can start the fit a voxel or more off).
     bool masked = false;
+    // Detected at full resolution, the first round only brings the fit
+    // within a fraction of a voxel for the next one (which starts from it
+    // and refits every sample): every other shell voxel serves it as well at
+    // half the cost (`medium` seeds 1 / 2: refinement 2.5 -> 2.1 s, centre
+    // RMS 1.35 -> 1.34 / 1.36 -> 1.36 um). From a coarser detection the fit
+    // must re-centre first, and half a shell made that take more passes
+    // (and cost seed 1 a bead: centre RMS 1.67 -> 3.65 um).
+    const std::size_t stride = early && !refit ? 2 : 1;
     for (int pass = 0; pass < 4; ++pass) {
         // The excluded voxels (splashes) are left out once the start is a
         // fit: from a detection that is a voxel or more off, half a shell
@@ -458,9 +466,9 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
         // seeds 1 / 2, from three quarters 1.35 / 1.36 um); where it does
         // not, the blur runs off and the check after the passes falls back.
         std::size_t n_masked = 0;
-        auto S = gather(at, job.G, p, w, o.max_samples, nbrs, o.container, margin,
+        auto S = gather(at, job.G, p, w, o.max_samples, stride, nbrs, o.container, margin,
                         refit && use_mask ? o.excluded : nullptr, &n_masked);
-        if (n_masked > 3 * S.size()) S = gather(at, job.G, p, w, o.max_samples, nbrs, o.container, margin, nullptr), n_masked = 0;
+        if (n_masked > 3 * S.size()) S = gather(at, job.G, p, w, o.max_samples, stride, nbrs, o.container, margin, nullptr), n_masked = 0;
         if (S.size() < 50) return start;
         if (pass == 0 && job.blur_um > 0 && (n_masked || (refit && blur_low(p)))) {
             // The last fit saw the splash: its blur and fringe may have bent
