@@ -171,7 +171,7 @@ __attribute__((target_clones("arch=x86-64-v3", "default")))
 void normal_equations(const double* J, const double* w, const double* res, std::size_t n, double h[8][8], double g[8]) {
     constexpr int np = 8;
     constexpr std::size_t kBlock = 256;
-    double H[np][np] = {}, G[np][4] = {};
+    double H[np][np] = {}, G[np] = {};
     alignas(32) double WJ[np][kBlock];
     for (std::size_t t0 = 0; t0 < n; t0 += kBlock) {
         const std::size_t m = std::min(kBlock, n - t0);
@@ -182,7 +182,6 @@ void normal_equations(const double* J, const double* w, const double* res, std::
         }
         const double* lo[4] = {J + 0 * n + t0, J + 1 * n + t0, J + 2 * n + t0, J + 3 * n + t0};
         const double* hi[4] = {J + 4 * n + t0, J + 5 * n + t0, J + 6 * n + t0, J + 7 * n + t0};
-        const double* rs[4] = {res + t0, res + t0, res + t0, res + t0};
         for (int r = 0; r < np; r += 2) {
             double out[2][4] = {};
             dots_2x4(WJ[r], WJ[r + 1], lo, m, out);  // columns 0..3
@@ -192,13 +191,18 @@ void normal_equations(const double* J, const double* w, const double* res, std::
                 dots_2x4(WJ[r], WJ[r + 1], hi, m, o2);  // columns 4..7
                 for (int c = 0; c < 4; ++c) H[r][4 + c] += o2[0][c], H[r + 1][4 + c] += o2[1][c];
             }
-            double og[2][4] = {};
-            dots_2x4(WJ[r], WJ[r + 1], rs, m, og);  // g (the same sum four times: the kernel's shape)
-            G[r][0] += og[0][0], G[r + 1][0] += og[1][0];
         }
+        double g0 = 0, g1 = 0, g2 = 0, g3 = 0, g4 = 0, g5 = 0, g6 = 0, g7 = 0;
+        const double* rb = res + t0;
+#pragma omp simd reduction(+ : g0, g1, g2, g3, g4, g5, g6, g7)
+        for (std::size_t t = 0; t < m; ++t) {
+            g0 += WJ[0][t] * rb[t], g1 += WJ[1][t] * rb[t], g2 += WJ[2][t] * rb[t], g3 += WJ[3][t] * rb[t];
+            g4 += WJ[4][t] * rb[t], g5 += WJ[5][t] * rb[t], g6 += WJ[6][t] * rb[t], g7 += WJ[7][t] * rb[t];
+        }
+        G[0] += g0, G[1] += g1, G[2] += g2, G[3] += g3, G[4] += g4, G[5] += g5, G[6] += g6, G[7] += g7;
     }
     for (int r = 0; r < np; ++r) {
-        g[r] = G[r][0];
+        g[r] = G[r];
         for (int c = 0; c <= r; ++c) h[r][c] = H[r][c];
     }
 }
