@@ -141,7 +141,7 @@ struct RefineReport {
     std::size_t refined = 0, failed = 0;
     double mean_shift_um = 0, mean_dr_um = 0;  // last round, refined beads
     double mean_sigma_um = 0, mean_fringe = 0, mean_contrast = 0;
-    std::size_t slabs_read = 0;
+    std::size_t slabs_read = 0;  // refine_beads_from_tiff: reads from the file (one slice each)
     // Per bead, in list order: the fitted gray levels inside and outside its
     // edge (b_in, b_out of the model); NaN where the fit failed.
     std::vector<double> interior_level, exterior_level;
