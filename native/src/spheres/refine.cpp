@@ -29,22 +29,19 @@ struct Fit {
     bool ok = false;
 };
 
-struct Sample {
-    double x, y, z, v;  // position (um) and gray value
-    double PN;          // sum over neighbours of their P_j (blurred glass fractions add)
-    double FN;          // sum over neighbours of their fringe f_j F_j
-};
-
 // A shell's samples, one array per field (the model loop vectorises over them).
 struct Shell {
-    std::vector<double> x, y, z, v, PN, FN;
+    std::vector<double> x, y, z, v;  // position (um) and gray value
+    std::vector<double> PN;          // sum over neighbours of their P_j (blurred glass fractions add)
+    std::vector<double> FN;          // sum over neighbours of their fringe f_j F_j
     std::size_t size() const { return x.size(); }
     bool empty() const { return x.empty(); }
     void reserve(std::size_t n) {
         for (auto* a : {&x, &y, &z, &v, &PN, &FN}) a->reserve(n);
     }
-    void push_back(const Sample& q) {
-        x.push_back(q.x), y.push_back(q.y), z.push_back(q.z), v.push_back(q.v), PN.push_back(q.PN), FN.push_back(q.FN);
+    // A sample with no neighbour model yet (add_neighbours adds it).
+    void add(double xs, double ys, double zs, double value) {
+        x.push_back(xs), y.push_back(ys), z.push_back(zs), v.push_back(value), PN.push_back(0.0), FN.push_back(0.0);
     }
 };
 
@@ -217,7 +214,7 @@ Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double
     constexpr int np = 8;
     const std::size_t n = S.size();
     std::vector<double> res(n), trial(n), w(n, 1.0), a(n);
-    // Jacobians of p and of the trial, by sample (per-thread scratch, kept between calls)
+    // Jacobians of p and of the trial, by parameter (per-thread scratch, kept between calls)
     thread_local std::vector<double> J, Jt;
     J.resize(n * np), Jt.resize(n * np);
     auto evaluate = [&](const Fit& f, std::vector<double>& r_out, std::vector<double>& J_out) {
@@ -307,24 +304,24 @@ Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double
 __attribute__((target_clones("arch=x86-64-v3", "default")))
 void add_neighbours(Shell& S, const std::vector<const Fit*>& nbrs) {
     thread_local std::vector<std::uint32_t> idx;
-    thread_local std::vector<double> rho, P, F;
+    thread_local std::vector<double> d2s, P, F;  // squared distances of the listed samples, their P and F
     for (const Fit* nb : nbrs) {
         const double reach = nb->R + 6 * nb->s;
         const auto lo = std::lower_bound(S.z.begin(), S.z.end(), nb->c[2] - reach) - S.z.begin();
         const auto hi = std::upper_bound(S.z.begin(), S.z.end(), nb->c[2] + reach) - S.z.begin();
         const double cx = nb->c[0], cy = nb->c[1], cz = nb->c[2], R = nb->R, s = nb->s, f = nb->f;
-        idx.resize(static_cast<std::size_t>(hi - lo)), rho.resize(idx.size());
+        idx.resize(static_cast<std::size_t>(hi - lo)), d2s.resize(idx.size());
         std::size_t m = 0;
         for (std::ptrdiff_t t = lo; t < hi; ++t) {
             const double dx = S.x[t] - cx, dy = S.y[t] - cy, dz = S.z[t] - cz;
             const double d2 = dx * dx + dy * dy + dz * dz;
-            idx[m] = static_cast<std::uint32_t>(t), rho[m] = d2;
+            idx[m] = static_cast<std::uint32_t>(t), d2s[m] = d2;
             m += d2 <= reach * reach && d2 >= 1e-18;
         }
         P.resize(m), F.resize(m);
-        double *pr = rho.data(), *pP = P.data(), *pF = F.data();
+        double *pd = d2s.data(), *pP = P.data(), *pF = F.data();
 #pragma omp simd
-        for (std::size_t q = 0; q < m; ++q) ball_PF(std::sqrt(pr[q]), R, s, pP[q], pF[q]);
+        for (std::size_t q = 0; q < m; ++q) ball_PF(std::sqrt(pd[q]), R, s, pP[q], pF[q]);
         for (std::size_t q = 0; q < m; ++q) S.PN[idx[q]] += pP[q], S.FN[idx[q]] += f * pF[q];
     }
 }
@@ -387,25 +384,21 @@ Shell gather(const At& at, const Geometry& G, const Fit& p, double w, std::size_
                 continue;
             }
             skip = stride - 1;
-            Sample q;
-            q.x = (i + 0.5) * sp.x, q.y = y, q.z = z;
+            const double x = (i + 0.5) * sp.x;
             if (cont) {
                 const auto& a = cont->axis_point_um;
                 const auto& u = cont->axis_dir;
-                const double e[3] = {q.x - a[0], q.y - a[1], q.z - a[2]};
+                const double e[3] = {x - a[0], y - a[1], z - a[2]};
                 const double t = e[0] * u[0] + e[1] * u[1] + e[2] * u[2];
                 const double r2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2] - t * t;
                 const double R = cont->radius_um - wall_margin;
                 if (R <= 0 || r2 > R * R) continue;
             }
-            if (excluded && excluded_at(*excluded, q.x, q.y, q.z)) {
+            if (excluded && excluded_at(*excluded, x, y, z)) {
                 if (n_excluded) ++*n_excluded;
                 continue;
             }
-            q.v = at(static_cast<std::size_t>(i), static_cast<std::size_t>(r.j), static_cast<std::size_t>(r.k));
-            q.PN = 0.0;
-            q.FN = 0.0;
-            S.push_back(q);
+            S.add(x, y, z, at(static_cast<std::size_t>(i), static_cast<std::size_t>(r.j), static_cast<std::size_t>(r.k)));
         }
     }
     add_neighbours(S, nbrs);
