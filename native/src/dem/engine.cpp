@@ -134,9 +134,9 @@ void validate_scene(const Scene& scene, const SimulationOptions& options) {
 
 namespace {
 
-struct BeadSum {
-    V3 J{0, 0, 0}, P{0, 0, 0}, T{0, 0, 0};
-};
+typedef double Quad __attribute__((vector_size(32), may_alias));
+inline Quad& quad(V3& v) { return *reinterpret_cast<Quad*>(v.data()); }
+inline const Quad& quad(const V3& v) { return *reinterpret_cast<const Quad*>(v.data()); }
 
 class Engine {
 public:
@@ -184,12 +184,14 @@ private:
     void step();
     bool pair_impulse(PairSlot& p, Impulse& out, double& max_ov) const;
     dem::PairKernelState kernel_state() const;
-    // Pairs k0 .. k1-1 in index order: on_touch(k, impulse) for each that
-    // touches this step. Four at a time in the vector kernel where it runs,
-    // the scalar code for lanes that enter or leave contact within the step.
-    template <class OnTouch>
+    // Pairs k0 .. k1-1 in index order. With acc (one thread), each pair
+    // that touches this step adds its impulses to its two beads' sums, in
+    // pair order; without (threads), they are stored in pair_out_[k], whose
+    // overlap_rel stays -1 for a pair that does not touch. Four at a time in
+    // the vector kernel where it runs, the scalar code for lanes that enter
+    // or leave contact within the step.
     void pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, const dem::PairKernelState& st,
-                    const OnTouch& on_touch);
+                    BeadSum* acc);
     bool wall_impulse(WallSlot& p, Impulse& out, double& max_ov) const;
     double max_overlap_rel(bool include_fixed_pairs) const;
     EnergySample energies() const;
@@ -220,6 +222,7 @@ private:
     std::vector<WallSlot> wall_pairs_;
     std::vector<Impulse> pair_out_, wall_out_;
     std::vector<BeadSum> acc_;  // per-bead sums of the one-thread path
+    std::vector<dem::BeadPack> pack_;  // the pair kernel's copy of the bead state
     // Rebuild buffers, kept to avoid allocating.
     std::vector<int> live_, cell_head_, cell_next_;
     std::vector<PairSlot> new_pairs_;
@@ -302,7 +305,11 @@ void Engine::rebuild() {
                             if (j <= i || (fixed_[i] && fixed_[j])) continue;
                             const V3 d = x_[i] - x_[j];
                             const double reach = r_[i] + r_[j] + skin_;
-                            if (dot(d, d) < reach * reach) np.push_back({i, j, {0, 0, 0}, {0, 0, 0}});
+                            if (dot(d, d) < reach * reach) {
+                                PairSlot ps;
+                                ps.i = i, ps.j = j;
+                                np.push_back(ps);
+                            }
                         }
                     }
             // Beads i come in increasing order: sorting each one's partners
@@ -356,6 +363,12 @@ void Engine::rebuild() {
     pair_out_.resize(pairs_.size());
     wall_out_.resize(wall_pairs_.size());
     for (int i = 0; i < n; ++i) x0_[i] = x_[i];
+    pack_.resize(n);
+    for (int i = 0; i < n; ++i) {
+        dem::BeadPack& b = pack_[i];
+        b.x = x_[i], b.r = r_[i], b.v = v_[i], b.inv_m_dt = inv_m_dt_[i], b.w = w_[i], b.jtot = jtot_[i];
+        b.fixed = fixed_[i] ? 1.0 : 0.0;
+    }
     free_.clear();
     for (int i = 0; i < n; ++i) {
         if (active(i)) free_.push_back(i);
@@ -490,22 +503,37 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
 
 dem::PairKernelState Engine::kernel_state() const {
     dem::PairKernelState st;
-    st.x = x_.data(), st.v = v_.data(), st.w = w_.data(), st.jtot = jtot_.data();
-    st.r = r_.data(), st.inv_m_dt = inv_m_dt_.data(), st.fixed = fixed_.data();
+    st.bead = pack_.data();
     st.g = g_, st.dt = dt_, st.inv_dt = inv_dt_, st.reach = reach_, st.acc_bound = acc_bound_;
     prop_.coefficients(st.phi, st.inv_w0sq);
     st.mu = mu_, st.kt_per_m = kt_per_m_, st.gt_per_m = gt_per_m_;
     return st;
 }
 
-template <class OnTouch>
+namespace {
+
+// Pair k's impulses added to its two beads' sums (the one-thread path).
+inline void add_pair(BeadSum* acc, const PairSlot& p, const Impulse& o) {
+    BeadSum &a = acc[p.i], &b = acc[p.j];
+    quad(a.J) += quad(o.J), quad(a.P) += quad(o.P), quad(a.T) += quad(o.Ti);
+    quad(b.J) -= quad(o.J), quad(b.P) -= quad(o.P), quad(b.T) += quad(o.Tj);
+}
+
+}  // namespace
+
 void Engine::pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, const dem::PairKernelState& st,
-                        const OnTouch& on_touch) {
-    if (!vector_kernel_) {
-        Impulse o;
-        for (int k = k0; k < k1; ++k) {
-            if (pair_impulse(pairs_[k], o, max_ov)) on_touch(k, o);
+                        BeadSum* acc) {
+    Impulse o;
+    auto scalar = [&](int k) {
+        Impulse& out = acc ? o : pair_out_[k];
+        if (pair_impulse(pairs_[k], out, max_ov)) {
+            if (acc) add_pair(acc, pairs_[k], out);
+        } else if (!acc) {
+            out.overlap_rel = -1.0;
         }
+    };
+    if (!vector_kernel_) {
+        for (int k = k0; k < k1; ++k) scalar(k);
         return;
     }
     // The kernel's lanes are filled with the pairs that pass the scalar
@@ -515,25 +543,36 @@ void Engine::pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, 
         PairSlot& p = pairs_[k];
         const V3 d = x_[p.i] - x_[p.j];
         const double reach = p.rsum + reach_;
-        if (dot(d, d) > reach * reach) p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
-        else cand.push_back(k);
+        if (dot(d, d) > reach * reach) {
+            p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
+            if (!acc) pair_out_[k].overlap_rel = -1.0;
+        } else {
+            cand.push_back(k);
+        }
     }
     const int nc = static_cast<int>(cand.size());
     Impulse o4[4];
+    Impulse* out[4] = {&o4[0], &o4[1], &o4[2], &o4[3]};
     int c = 0;
     for (; c + 4 <= nc; c += 4) {
         PairSlot* const lanes[4] = {&pairs_[cand[c]], &pairs_[cand[c + 1]], &pairs_[cand[c + 2]], &pairs_[cand[c + 3]]};
-        const unsigned m = dem::pair_impulses4(st, lanes, o4);
+        if (!acc) {
+            for (int l = 0; l < 4; ++l) out[l] = &pair_out_[cand[c + l]];
+        }
+        const unsigned m = dem::pair_impulses4(st, lanes, out, acc, max_ov);
+        if (!(m & dem::kScalarLanes)) continue;  // every lane done by the kernel
+        // Some lane needs the scalar code: the kernel has stored every lane
+        // and added nothing; lanes are finished here in order.
         for (int l = 0; l < 4; ++l) {
-            bool touching = (m >> l) & 1u;
-            if (m & (16u << l)) touching = pair_impulse(*lanes[l], o4[l], max_ov);
-            else if (touching) max_ov = std::max(max_ov, o4[l].overlap_rel);
-            if (touching) on_touch(cand[c + l], o4[l]);
+            if (m & (16u << l)) {
+                scalar(cand[c + l]);
+            } else if (m & (1u << l)) {
+                max_ov = std::max(max_ov, out[l]->overlap_rel);
+                if (acc) add_pair(acc, *lanes[l], *out[l]);
+            }
         }
     }
-    for (; c < nc; ++c) {
-        if (pair_impulse(pairs_[cand[c]], o4[0], max_ov)) on_touch(cand[c], o4[0]);
-    }
+    for (; c < nc; ++c) scalar(cand[c]);
 }
 
 void Engine::step() {
@@ -559,6 +598,8 @@ void Engine::step() {
         x_[i] = x_[i] + dt * v_[i] + gdt2 + im * P;
         v_[i] = v_[i] + gdt + im * J;
         w_[i] = w_[i] + inv_I_[i] * T;
+        dem::BeadPack& b = pack_[i];
+        b.x = x_[i], b.v = v_[i], b.w = w_[i], b.jtot = J;
         max_v2 = std::max(max_v2, dot(v_[i], v_[i]));
         const V3 moved = x_[i] - x0_[i];
         disp2_[i] = dot(moved, moved);
@@ -571,13 +612,7 @@ void Engine::step() {
         // as they are known. Pairs are visited in index order, so every bead
         // sums exactly the terms, in exactly the order, of the gather below.
         acc_.assign(n, BeadSum{});
-        auto add = [this](int k, const Impulse& o) {
-            const PairSlot& p = pairs_[k];
-            BeadSum &a = acc_[p.i], &b = acc_[p.j];
-            a.J = a.J + o.J, a.P = a.P + o.P, a.T = a.T + o.Ti;
-            b.J = b.J - o.J, b.P = b.P - o.P, b.T = b.T + o.Tj;
-        };
-        pair_range(0, np, cand_, max_ov, kernel_state(), add);
+        pair_range(0, np, cand_, max_ov, kernel_state(), acc_.data());
         Impulse o;
         for (int k = 0; k < nw; ++k) {
             WallSlot& p = wall_pairs_[k];
@@ -595,8 +630,7 @@ void Engine::step() {
             const int k0 = static_cast<int>(static_cast<long>(np) * t / nt), k1 = static_cast<int>(static_cast<long>(np) * (t + 1) / nt);
             std::vector<int>& cand = thread_cand_[t];
             double my_max = 0.0;
-            for (int k = k0; k < k1; ++k) pair_out_[k].overlap_rel = -1.0;  // not touching unless written below
-            pair_range(k0, k1, cand, my_max, st, [this](int k, const Impulse& o) { pair_out_[k] = o; });
+            pair_range(k0, k1, cand, my_max, st, nullptr);
 #pragma omp critical(tomodem_dem_max_overlap)
             max_ov = std::max(max_ov, my_max);
 #pragma omp for schedule(static) reduction(max : max_ov_wall)

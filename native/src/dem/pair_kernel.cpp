@@ -7,6 +7,8 @@
 // ISA, and no fused multiply-add is enabled (it would change the bits).
 #include "dem/pair_kernel.hpp"
 
+#include <algorithm>
+
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
 #define TOMODEM_HAVE_AVX2_KERNEL 1
@@ -61,53 +63,92 @@ AVX2 R norm(const R3& a) { return sqrt(dot(a, a)); }
 AVX2 R max_std(R a, R b) { return select(a < b, b, a); }
 
 AVX2 R lanes(double a0, double a1, double a2, double a3) { return {_mm256_setr_pd(a0, a1, a2, a3)}; }
-AVX2 R gather(const double* base, const int* idx) { return lanes(base[idx[0]], base[idx[1]], base[idx[2]], base[idx[3]]); }
-AVX2 R3 gather(const V3* base, const int* idx) {
-    const V3 &a = base[idx[0]], &b = base[idx[1]], &c = base[idx[2]], &d = base[idx[3]];
-    return {lanes(a[0], b[0], c[0], d[0]), lanes(a[1], b[1], c[1], d[1]), lanes(a[2], b[2], c[2], d[2])};
-}
 AVX2 R3 bc3(const V3& a) { return {bc(a[0]), bc(a[1]), bc(a[2])}; }
-AVX2 void store(const R3& a, double (&out)[3][4]) {
-    _mm256_storeu_pd(out[0], a.x.v), _mm256_storeu_pd(out[1], a.y.v), _mm256_storeu_pd(out[2], a.z.v);
+
+// 4 x 4 transpose: quad l of the input holds lane l's (x, y, z, w); the
+// output holds x, y, z, w of the four lanes. Its own inverse.
+AVX2 void transpose(__m256d& a, __m256d& b, __m256d& c, __m256d& d) {
+    const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
+    const __m256d t2 = _mm256_unpacklo_pd(c, d), t3 = _mm256_unpackhi_pd(c, d);
+    a = _mm256_permute2f128_pd(t0, t2, 0x20), b = _mm256_permute2f128_pd(t1, t3, 0x20);
+    c = _mm256_permute2f128_pd(t0, t2, 0x31), d = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+// The quads at q[0..3] (32-byte aligned), one per lane: the vector and the fourth field.
+AVX2 R3 load_quads(const double* const (&q)[4], R& fourth) {
+    __m256d a = _mm256_load_pd(q[0]), b = _mm256_load_pd(q[1]), c = _mm256_load_pd(q[2]), d = _mm256_load_pd(q[3]);
+    transpose(a, b, c, d);
+    fourth = {d};
+    return {{a}, {b}, {c}};
+}
+AVX2 void store_quads(double* const (&q)[4], const R3& v, R fourth) {
+    __m256d a = v.x.v, b = v.y.v, c = v.z.v, d = fourth.v;
+    transpose(a, b, c, d);
+    _mm256_store_pd(q[0], a), _mm256_store_pd(q[1], b), _mm256_store_pd(q[2], c), _mm256_store_pd(q[3], d);
+}
+// Field `member` (a quad) of the records rec[0..3].
+template <class T, class M>
+AVX2 void quad_ptrs(T* const (&rec)[4], M member, const double* (&q)[4]) {
+    for (int l = 0; l < 4; ++l) q[l] = (rec[l]->*member).data();
 }
 
 }  // namespace
 
 bool pair_kernel_available() { return __builtin_cpu_supports("avx2"); }
 
-__attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s, PairSlot* const* pp, Impulse* out) {
-    PairSlot &p0 = *pp[0], &p1 = *pp[1], &p2 = *pp[2], &p3 = *pp[3];
-    PairSlot* const p[4] = {&p0, &p1, &p2, &p3};
-    const int I[4] = {p0.i, p1.i, p2.i, p3.i}, J[4] = {p0.j, p1.j, p2.j, p3.j};
+__attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s, PairSlot* const* pp, Impulse* const* out,
+                                                         BeadSum* acc, double& max_ov) {
+    PairSlot* const p[4] = {pp[0], pp[1], pp[2], pp[3]};
+    const BeadPack* const bi[4] = {&s.bead[p[0]->i], &s.bead[p[1]->i], &s.bead[p[2]->i], &s.bead[p[3]->i]};
+    const BeadPack* const bj[4] = {&s.bead[p[0]->j], &s.bead[p[1]->j], &s.bead[p[2]->j], &s.bead[p[3]->j]};
+    const double* q[4];
     const double dt = s.dt;
     const R zero = bc(0.0);
     const R3 zero3{zero, zero, zero};
-    const R3 d = gather(s.x, I) - gather(s.x, J);
+    R ri, rj, rsum;
+    quad_ptrs(bi, &BeadPack::x, q);
+    const R3 xi_ = load_quads(q, ri);
+    quad_ptrs(bj, &BeadPack::x, q);
+    const R3 d = xi_ - load_quads(q, rj);
+    quad_ptrs(p, &PairSlot::xi, q);
+    const R3 xi0 = load_quads(q, rsum);
     const R d2 = dot(d, d);
-    const R rsum = lanes(p0.rsum, p1.rsum, p2.rsum, p3.rsum);
     const R reach = rsum + bc(s.reach);
     const Mask far = d2 > reach * reach;
     const R dist = sqrt(d2), inv_dist = bc(1.0) / dist;
     const R3 n = inv_dist * d;
     const R ov = rsum - dist;
-    const R3 vrel = gather(s.v, I) - gather(s.v, J);
+    R inv_m_dt_i, inv_m_dt_j;
+    quad_ptrs(bi, &BeadPack::v, q);
+    const R3 vi = load_quads(q, inv_m_dt_i);
+    quad_ptrs(bj, &BeadPack::v, q);
+    const R3 vrel = vi - load_quads(q, inv_m_dt_j);
     const R vn = dot(vrel, n);
     const R vv = dot(vrel, vrel);
     const Mask apart = (ov < zero) & (ov - vn * bc(dt) + bc(0.5 * dt * dt) * (bc(2.0 * s.acc_bound) + vv * inv_dist) < zero);
     const Mask none = far | apart;
     if (bits(none) == 0xFu) {  // no lane touches: nothing more to compute
-        for (int l = 0; l < 4; ++l) p[l]->xi = {0, 0, 0}, p[l]->j_prev = {0, 0, 0};
+        for (int l = 0; l < 4; ++l) {
+            p[l]->xi = {0, 0, 0}, p[l]->j_prev = {0, 0, 0};
+            if (!acc) out[l]->overlap_rel = -1.0;
+        }
         return 0;
     }
 
-    const R3 jprev{lanes(p0.j_prev[0], p1.j_prev[0], p2.j_prev[0], p3.j_prev[0]),
-                   lanes(p0.j_prev[1], p1.j_prev[1], p2.j_prev[1], p3.j_prev[1]),
-                   lanes(p0.j_prev[2], p1.j_prev[2], p2.j_prev[2], p3.j_prev[2])};
+    R meff, fixed_i, fixed_j, pad;
+    quad_ptrs(p, &PairSlot::j_prev, q);
+    const R3 jprev = load_quads(q, meff);
+    quad_ptrs(bi, &BeadPack::w, q);
+    const R3 wi = load_quads(q, fixed_i);
+    quad_ptrs(bj, &BeadPack::w, q);
+    const R3 wj = load_quads(q, fixed_j);
+    quad_ptrs(bi, &BeadPack::jtot, q);
+    const R3 jtot_i = load_quads(q, pad);
+    quad_ptrs(bj, &BeadPack::jtot, q);
+    const R3 jtot_j = load_quads(q, pad);
     const R3 g = bc3(s.g);
-    const Mask fi = lanes(s.fixed[I[0]], s.fixed[I[1]], s.fixed[I[2]], s.fixed[I[3]]) > zero;
-    const Mask fj = lanes(s.fixed[J[0]], s.fixed[J[1]], s.fixed[J[2]], s.fixed[J[3]]) > zero;
-    const R3 ai = select(fi, zero3, g + gather(s.inv_m_dt, I) * (gather(s.jtot, I) - jprev));
-    const R3 aj = select(fj, zero3, g + gather(s.inv_m_dt, J) * (gather(s.jtot, J) + jprev));
+    const Mask fi = fixed_i > zero, fj = fixed_j > zero;
+    const R3 ai = select(fi, zero3, g + inv_m_dt_i * (jtot_i - jprev));
+    const R3 aj = select(fj, zero3, g + inv_m_dt_j * (jtot_j + jprev));
     const R3 arel = ai - aj;
     const R vt2 = max_std(zero, vv - vn * vn);
     const R b = neg(dot(arel, n)) - vt2 * inv_dist;
@@ -121,19 +162,14 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     const R j_per_m = v0 + b * bc(dt) - v1;
     const R p_per_m = ov + v0 * bc(dt) + bc(0.5) * b * bc(dt) * bc(dt) - d1;
 
-    const R meff = lanes(p0.meff, p1.meff, p2.meff, p3.meff);
     const R Jn = meff * j_per_m, Pn = meff * p_per_m;
     const R3 dm = d + bc(0.5 * dt) * vrel;
     const R3 nm = (bc(1.0) / norm(dm)) * dm;
-    const R ri = gather(s.r, I), rj = gather(s.r, J);
-    R3 ft = zero3, xi = zero3;
+    R3 ft = zero3, xi = xi0;  // without friction the spring stays as it is
     if (s.mu > 0.0) {
-        const R3 u = vrel - cross(ri * gather(s.w, I) + rj * gather(s.w, J), n);
+        const R3 u = vrel - cross(ri * wi + rj * wj, n);
         // tangential_force(), tau = dt.
         const R3 ut = u - dot(u, n) * n;
-        const R3 xi0{lanes(p0.xi[0], p1.xi[0], p2.xi[0], p3.xi[0]),
-                     lanes(p0.xi[1], p1.xi[1], p2.xi[1], p3.xi[1]),
-                     lanes(p0.xi[2], p1.xi[2], p2.xi[2], p3.xi[2])};
         const R old2 = dot(xi0, xi0);
         const Mask had = old2 > zero;
         const R3 xr = xi0 - dot(xi0, n) * n;
@@ -157,35 +193,59 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     const R3 Pv = Pn * nm + bc(0.5 * dt * dt) * ft;
     const R3 Ti = (neg(ri) * bc(dt)) * nxf;
     const R3 Tj = (neg(rj) * bc(dt)) * nxf;
-    const R ovr = ov * lanes(p0.inv_rmin, p1.inv_rmin, p2.inv_rmin, p3.inv_rmin);
+    const R ovr = ov * lanes(p[0]->inv_rmin, p[1]->inv_rmin, p[2]->inv_rmin, p[3]->inv_rmin);
 
+    // Lanes that touch over the whole step take the new history; lanes that
+    // do not touch are cleared; the others (handed to the scalar code) keep theirs.
     const unsigned none_bits = bits(none), common_bits = bits(common) & ~none_bits;
-    double jv[3][4], pv[3][4], ti[3][4], tj[3][4], xv[3][4], ovl[4];
-    store(Jv, jv), store(Pv, pv), store(Ti, ti), store(Tj, tj), store(xi, xv);
-    _mm256_storeu_pd(ovl, ovr.v);
-    unsigned result = 0;
-    for (int l = 0; l < 4; ++l) {
-        PairSlot& q = *p[l];
-        if (none_bits & (1u << l)) {
-            q.xi = {0, 0, 0}, q.j_prev = {0, 0, 0};
-        } else if (common_bits & (1u << l)) {
-            Impulse& o = out[l];
-            for (int c = 0; c < 3; ++c) o.J[c] = jv[c][l], o.P[c] = pv[c][l], o.Ti[c] = ti[c][l], o.Tj[c] = tj[c][l];
-            o.overlap_rel = ovl[l];
-            q.j_prev = o.J;
-            if (s.mu > 0.0) q.xi = {xv[0][l], xv[1][l], xv[2][l]};
-            result |= 1u << l;
-        } else {
-            result |= 16u << l;
+    const Mask take = {_mm256_andnot_pd(none.m, common.m)};
+    double* w[4];
+    for (int l = 0; l < 4; ++l) w[l] = p[l]->xi.data();
+    store_quads(w, select(take, xi, select(none, zero3, xi0)), rsum);
+    for (int l = 0; l < 4; ++l) w[l] = p[l]->j_prev.data();
+    store_quads(w, select(take, Jv, select(none, zero3, jprev)), meff);
+    const unsigned scalar_bits = ~(none_bits | common_bits) & 0xFu;
+    __m256d J4[4] = {Jv.x.v, Jv.y.v, Jv.z.v, select(take, ovr, bc(-1.0)).v};
+    __m256d P4[4] = {Pv.x.v, Pv.y.v, Pv.z.v, zero.v};
+    __m256d Ti4[4] = {Ti.x.v, Ti.y.v, Ti.z.v, zero.v};
+    __m256d Tj4[4] = {Tj.x.v, Tj.y.v, Tj.z.v, zero.v};
+    transpose(J4[0], J4[1], J4[2], J4[3]);
+    transpose(P4[0], P4[1], P4[2], P4[3]);
+    transpose(Ti4[0], Ti4[1], Ti4[2], Ti4[3]);
+    transpose(Tj4[0], Tj4[1], Tj4[2], Tj4[3]);
+    if (acc && !scalar_bits) {
+        // engine.cpp's add_pair, lane by lane in order (lanes may share a bead).
+        for (int l = 0; l < 4; ++l) {
+            if (!(common_bits & (1u << l))) continue;
+            BeadSum &a = acc[p[l]->i], &b = acc[p[l]->j];
+            _mm256_store_pd(a.J.data(), _mm256_add_pd(_mm256_load_pd(a.J.data()), J4[l]));
+            _mm256_store_pd(a.P.data(), _mm256_add_pd(_mm256_load_pd(a.P.data()), P4[l]));
+            _mm256_store_pd(a.T.data(), _mm256_add_pd(_mm256_load_pd(a.T.data()), Ti4[l]));
+            _mm256_store_pd(b.J.data(), _mm256_sub_pd(_mm256_load_pd(b.J.data()), J4[l]));
+            _mm256_store_pd(b.P.data(), _mm256_sub_pd(_mm256_load_pd(b.P.data()), P4[l]));
+            _mm256_store_pd(b.T.data(), _mm256_add_pd(_mm256_load_pd(b.T.data()), Tj4[l]));
+        }
+    } else {
+        for (int l = 0; l < 4; ++l) {
+            Impulse& o = *out[l];
+            _mm256_store_pd(o.J.data(), J4[l]), _mm256_store_pd(o.P.data(), P4[l]);
+            _mm256_store_pd(o.Ti.data(), Ti4[l]), _mm256_store_pd(o.Tj.data(), Tj4[l]);
         }
     }
-    return result;
+    if (!scalar_bits) {
+        double ovl[4];
+        _mm256_storeu_pd(ovl, ovr.v);
+        for (int l = 0; l < 4; ++l) {
+            if (common_bits & (1u << l)) max_ov = std::max(max_ov, ovl[l]);
+        }
+    }
+    return common_bits | (scalar_bits << 4);
 }
 
 #else
 
 bool pair_kernel_available() { return false; }
-unsigned pair_impulses4(const PairKernelState&, PairSlot* const*, Impulse*) { return 0xF0u; }
+unsigned pair_impulses4(const PairKernelState&, PairSlot* const*, Impulse* const*, BeadSum*, double&) { return kScalarLanes; }
 
 #endif
 

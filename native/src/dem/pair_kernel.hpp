@@ -14,9 +14,7 @@ namespace tomodem::dem {
 
 // What the kernel reads of the engine: bead state and the step's constants.
 struct PairKernelState {
-    const V3 *x, *v, *w, *jtot;
-    const double *r, *inv_m_dt;
-    const char* fixed;
+    const BeadPack* bead;
     V3 g;
     double dt, inv_dt, reach, acc_bound;
     // The normal propagator over dt (dem/contact_law.hpp): [y, v] -> [y, v].
@@ -27,12 +25,20 @@ struct PairKernelState {
 // True when this CPU runs the AVX2 kernel.
 bool pair_kernel_available();
 
-// Pairs *p[0..3]: fills out[l] and returns, per lane l, bit l of the result:
-//   touching (bit l of the low nibble)   the contact acts this step (out[l] valid,
-//                                        the history updated as the scalar code does);
+// Pairs *p[0..3]. Returns, per lane l, bit l of the result:
+//   touching (bit l of the low nibble)   the contact acts this step (the
+//                                        history updated as the scalar code does);
 //   scalar   (bit l of the high nibble)  this lane was left untouched: run the
 //                                        scalar code for it.
 // A lane with neither bit set does not touch this step; its history is cleared.
-unsigned pair_impulses4(const PairKernelState& s, PairSlot* const* p, Impulse* out);
+// With no scalar lane, the kernel finishes the four lanes in order: with acc,
+// it adds each touching lane's impulses to its two beads' sums there (as the
+// engine's one-thread path does); without, it stores them in *out[l], with
+// overlap_rel -1 for a lane that does not touch; and it raises max_ov to the
+// touching lanes' overlap_rel. With a scalar lane it stores every lane's
+// impulses in *out[l] (overlap_rel -1 where not touching) and leaves acc and
+// max_ov to the caller.
+inline constexpr unsigned kScalarLanes = 0xF0u;
+unsigned pair_impulses4(const PairKernelState& s, PairSlot* const* p, Impulse* const* out, BeadSum* acc, double& max_ov);
 
 }  // namespace tomodem::dem
