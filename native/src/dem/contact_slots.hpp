@@ -36,10 +36,12 @@ struct alignas(32) Impulse {
     V3 Tj{0, 0, 0};
     double pad_tj = 0.0;
 };
-// What the pair kernel reads of a bead, kept beside the engine's own arrays
-// (written where they are): position and radius, velocity and 1 / (m dt),
-// spin and the immobilised flag (1 or 0), and the last step's contact impulse.
-struct alignas(32) BeadPack {
+// A bead's state as the engine keeps it, with the constants its kernels
+// read beside it: position and radius (m), velocity (m/s) and 1 / (m dt),
+// spin (rad/s) and the immobilised flag (1 or 0, set at each list rebuild),
+// the last step's total contact impulse (N s) and 1 / m, the position at
+// the last list rebuild and 1 / I.
+struct alignas(32) BeadState {
     V3 x{0, 0, 0};
     double r = 0.0;
     V3 v{0, 0, 0};
@@ -47,7 +49,9 @@ struct alignas(32) BeadPack {
     V3 w{0, 0, 0};
     double fixed = 0.0;
     V3 jtot{0, 0, 0};
-    double pad = 0.0;
+    double inv_m = 0.0;
+    V3 x0{0, 0, 0};
+    double inv_I = 0.0;
 };
 
 // A bead's summed contact impulses over the step (the one-thread path adds

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <unordered_set>
 
+#include "dem/bead_kernel.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/contact_slots.hpp"
 #include "dem/pair_kernel.hpp"
@@ -146,32 +147,34 @@ public:
           dt_(scene.time_step_s), g_(scene.gravity_m_s2) {
         const Material& m = scene.material;
         const std::size_t n = scene.beads.size();
-        x_.resize(n), v_.resize(n), w_.resize(n), x0_.resize(n), jtot_.assign(n, V3{0, 0, 0});
+        state_.resize(n);
         disp2_.assign(n, 0.0);
         r_.resize(n), inv_m_.resize(n), mass_.resize(n), inv_I_.resize(n);
         fixed_.assign(n, 0), alive_.assign(n, 1);
         double rsum = 0.0;
         for (std::size_t i = 0; i < n; ++i) {
             const Bead& b = scene.beads[i];
-            x_[i] = 1e-6 * b.centre_um;
-            v_[i] = 1e-6 * b.velocity_um_s;
-            w_[i] = b.angular_velocity_rad_s;
+            state_[i].x = 1e-6 * b.centre_um;
+            state_[i].v = 1e-6 * b.velocity_um_s;
+            state_[i].w = b.angular_velocity_rad_s;
             r_[i] = 1e-6 * b.radius_um;
+            state_[i].r = r_[i];
             mass_[i] = m.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r_[i] * r_[i] * r_[i];
             inv_m_[i] = 1.0 / mass_[i];
             inv_I_[i] = 1.0 / (0.4 * mass_[i] * r_[i] * r_[i]);
+            state_[i].inv_m = inv_m_[i], state_[i].inv_I = inv_I_[i];
             rsum += r_[i];
         }
         inv_dt_ = 1.0 / dt_;
         inv_m_dt_.resize(n);
-        for (std::size_t i = 0; i < n; ++i) inv_m_dt_[i] = inv_m_[i] / dt_;
+        for (std::size_t i = 0; i < n; ++i) state_[i].inv_m_dt = inv_m_dt_[i] = inv_m_[i] / dt_;
         skin_ = opt.skin_rel * (n ? rsum / n : 1e-4);
         mu_ = m.friction;
         w0sq_ = prop_.w0_squared();
         const ContactCoefficients c = contact_coefficients(m, 1.0);
         kt_per_m_ = c.k_t, gt_per_m_ = c.gamma_t;
         threads_ = opt.threads > 0 ? opt.threads : omp_get_max_threads();
-        vector_kernel_ = opt.vector_kernel && dem::pair_kernel_available();
+        vector_kernel_ = opt.vector_kernel && dem::pair_kernel_available() && dem::bead_kernel_available();
         thread_cand_.resize(static_cast<std::size_t>(std::max(1, threads_)));
         tuner_ = dem::ThreadTuner(threads_ > 1 && opt.tune_threads);
     }
@@ -206,13 +209,14 @@ private:
     V3 g_;
     double skin_, mu_, w0sq_, kt_per_m_, gt_per_m_;
     int threads_;
-    bool vector_kernel_ = false;  // pairs four at a time (dem/pair_kernel.hpp), same bits
+    bool vector_kernel_ = false;  // pairs and beads four at a time (dem/pair_kernel.hpp, bead_kernel.hpp), same bits
     dem::ThreadTuner tuner_{false};
     bool step_on_team_ = false;  // this step runs on the thread team (the tuner's choice, or forced)
     bool shutter_ = true;
 
-    std::vector<V3> x_, v_, w_, x0_;  // x0_: positions at the last rebuild
-    std::vector<V3> jtot_;            // total contact impulse of the last step
+    // Position, velocity, spin, the last step's total contact impulse, and
+    // the copies the pair kernel reads beside them (dem/contact_slots.hpp).
+    std::vector<dem::BeadState> state_;
     std::vector<double> r_, inv_m_, mass_, inv_I_;
     std::vector<double> inv_m_dt_;  // inv_m_ / dt
     double inv_dt_;
@@ -222,7 +226,6 @@ private:
     std::vector<WallSlot> wall_pairs_;
     std::vector<Impulse> pair_out_, wall_out_;
     std::vector<BeadSum> acc_;  // per-bead sums of the one-thread path
-    std::vector<dem::BeadPack> pack_;  // the pair kernel's copy of the bead state
     // Rebuild buffers, kept to avoid allocating.
     std::vector<int> live_, cell_head_, cell_next_;
     std::vector<PairSlot> new_pairs_;
@@ -246,12 +249,12 @@ private:
 
 void Engine::set_phase(const Phase& p) {
     shutter_ = p.hole == HoleState::Closed;
-    for (std::size_t i = 0; i < x_.size(); ++i) {
+    for (std::size_t i = 0; i < state_.size(); ++i) {
         if (!alive_[i]) continue;
-        const bool fix = shutter_ && walls_.height(x_[i]) < 0.0;
+        const bool fix = shutter_ && walls_.height(state_[i].x) < 0.0;
         if (fix && !fixed_[i]) {
-            removed_energy_ += 0.5 * mass_[i] * dot(v_[i], v_[i]) + 0.5 / inv_I_[i] * dot(w_[i], w_[i]);
-            v_[i] = {0, 0, 0}, w_[i] = {0, 0, 0}, jtot_[i] = {0, 0, 0};
+            removed_energy_ += 0.5 * mass_[i] * dot(state_[i].v, state_[i].v) + 0.5 / inv_I_[i] * dot(state_[i].w, state_[i].w);
+            state_[i].v = {0, 0, 0}, state_[i].w = {0, 0, 0}, state_[i].jtot = {0, 0, 0};
         }
         fixed_[i] = fix;
     }
@@ -259,7 +262,7 @@ void Engine::set_phase(const Phase& p) {
 }
 
 void Engine::rebuild() {
-    const int n = static_cast<int>(x_.size());
+    const int n = static_cast<int>(state_.size());
     // Cell grid sized from the radii present.
     double rmax = 0.0;
     V3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
@@ -270,7 +273,7 @@ void Engine::rebuild() {
         if (!alive_[i]) continue;
         live.push_back(i);
         rmax = std::max(rmax, r_[i]);
-        for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], x_[i][d]), hi[d] = std::max(hi[d], x_[i][d]);
+        for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], state_[i].x[d]), hi[d] = std::max(hi[d], state_[i].x[d]);
     }
     std::vector<PairSlot>& np = new_pairs_;
     np.clear();
@@ -283,7 +286,7 @@ void Engine::rebuild() {
             throw ResourceLimit("dem: beads spread over " + std::to_string(ncell) + " cells; a bead has left the container region");
         }
         auto cell_of = [&](int i, int d) {
-            return std::min(dim[d] - 1, static_cast<long>((x_[i][d] - lo[d]) / cs));
+            return std::min(dim[d] - 1, static_cast<long>((state_[i].x[d] - lo[d]) / cs));
         };
         std::vector<int>&head = cell_head_, &next = cell_next_;
         head.assign(ncell, -1), next.assign(n, -1);
@@ -303,7 +306,7 @@ void Engine::rebuild() {
                         if (a < 0 || b < 0 || c < 0 || a >= dim[0] || b >= dim[1] || c >= dim[2]) continue;
                         for (int j = head[(c * dim[1] + b) * dim[0] + a]; j >= 0; j = next[j]) {
                             if (j <= i || (fixed_[i] && fixed_[j])) continue;
-                            const V3 d = x_[i] - x_[j];
+                            const V3 d = state_[i].x - state_[j].x;
                             const double reach = r_[i] + r_[j] + skin_;
                             if (dot(d, d) < reach * reach) {
                                 PairSlot ps;
@@ -332,7 +335,7 @@ void Engine::rebuild() {
         if (fixed_[i]) continue;
         for (int wall = 0; wall < dem::kWallCount; ++wall) {
             if (wall == dem::kShutter && !shutter_) continue;
-            if (walls_.contact(wall, x_[i], r_[i]).overlap > -skin_) nw.push_back({i, wall, {0, 0, 0}, {0, 0, 0}});
+            if (walls_.contact(wall, state_[i].x, r_[i]).overlap > -skin_) nw.push_back({i, wall, {0, 0, 0}, {0, 0, 0}});
         }
     }
     for (std::size_t a = 0, b = 0; a < nw.size() && b < wall_pairs_.size();) {
@@ -362,13 +365,8 @@ void Engine::rebuild() {
     for (int k = 0; k < static_cast<int>(wall_pairs_.size()); ++k) wadj_[k] = k;  // already sorted by bead
     pair_out_.resize(pairs_.size());
     wall_out_.resize(wall_pairs_.size());
-    for (int i = 0; i < n; ++i) x0_[i] = x_[i];
-    pack_.resize(n);
-    for (int i = 0; i < n; ++i) {
-        dem::BeadPack& b = pack_[i];
-        b.x = x_[i], b.r = r_[i], b.v = v_[i], b.inv_m_dt = inv_m_dt_[i], b.w = w_[i], b.jtot = jtot_[i];
-        b.fixed = fixed_[i] ? 1.0 : 0.0;
-    }
+    for (int i = 0; i < n; ++i) state_[i].x0 = state_[i].x;
+    for (int i = 0; i < n; ++i) state_[i].fixed = fixed_[i] ? 1.0 : 0.0;
     free_.clear();
     for (int i = 0; i < n; ++i) {
         if (active(i)) free_.push_back(i);
@@ -414,7 +412,7 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
 [[gnu::always_inline]] inline bool Engine::pair_impulse(PairSlot& p, Impulse& out, double& max_ov) const {
     const double dt = dt_;
     const int i = p.i, j = p.j;
-    const V3 d = x_[i] - x_[j];
+    const V3 d = state_[i].x - state_[j].x;
     const double d2 = dot(d, d), reach = p.rsum + reach_;
     if (d2 > reach * reach) {  // farther apart than any closing within the step
         p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
@@ -423,7 +421,7 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
     const double dist = std::sqrt(d2), inv_dist = 1.0 / dist;
     const V3 n = inv_dist * d;  // from j to i
     const double ov = p.rsum - dist;
-    const V3 vrel = v_[i] - v_[j];
+    const V3 vrel = state_[i].v - state_[j].v;
     const double vn = dot(vrel, n);
     if (ov < 0.0 && ov - vn * dt + 0.5 * dt * dt * (2.0 * acc_bound_ + dot(vrel, vrel) * inv_dist) < 0.0) {
         // Apart, and cannot touch within this step.
@@ -433,8 +431,8 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
     // External acceleration of each bead: gravity and the bead's other
     // contacts, at their previous step's mean force. With it a pack at
     // rest is an exact fixed point (each contact balances the rest).
-    const V3 ai = fixed_[i] ? V3{0, 0, 0} : g_ + inv_m_dt_[i] * (jtot_[i] - p.j_prev);
-    const V3 aj = fixed_[j] ? V3{0, 0, 0} : g_ + inv_m_dt_[j] * (jtot_[j] + p.j_prev);
+    const V3 ai = fixed_[i] ? V3{0, 0, 0} : g_ + inv_m_dt_[i] * (state_[i].jtot - p.j_prev);
+    const V3 aj = fixed_[j] ? V3{0, 0, 0} : g_ + inv_m_dt_[j] * (state_[j].jtot + p.j_prev);
     const V3 arel = ai - aj;
     // The pair's separation also curves by its tangential motion
     // (|v_t|^2 / distance), which keeps the free-flight part second order.
@@ -452,7 +450,7 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
     const V3 nm = (1.0 / norm(dm)) * dm;
     V3 ft{0, 0, 0};
     if (mu_ > 0.0) {
-        const V3 u = vrel - cross(r_[i] * w_[i] + r_[j] * w_[j], n);
+        const V3 u = vrel - cross(r_[i] * state_[i].w + r_[j] * state_[j].w, n);
         ft = tangential_force(p.xi, n, u, s.time_in_contact, Jn * inv_dt_, 2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
     }
     const V3 nxf = cross(n, ft);
@@ -470,25 +468,25 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
 [[gnu::always_inline]] inline bool Engine::wall_impulse(WallSlot& p, Impulse& out, double& max_ov) const {
     const double dt = dt_;
     const int i = p.i;
-    const dem::WallContact c = walls_.contact(p.wall, x_[i], r_[i]);
+    const dem::WallContact c = walls_.contact(p.wall, state_[i].x, r_[i]);
     const V3& n = c.normal;
     double curve = 0.0;
     if (c.curvature != 0.0) {
-        const V3 vt = v_[i] - dot(v_[i], n) * n - dot(v_[i], c.along) * c.along;
+        const V3 vt = state_[i].v - dot(state_[i].v, n) * n - dot(state_[i].v, c.along) * c.along;
         curve = c.curvature * dot(vt, vt);
     }
-    const V3 ai = g_ + inv_m_dt_[i] * (jtot_[i] - p.j_prev);
-    const dem::NormalStep s = prop_.step(c.overlap, -dot(v_[i], n), -dot(ai, n) + curve);
+    const V3 ai = g_ + inv_m_dt_[i] * (state_[i].jtot - p.j_prev);
+    const dem::NormalStep s = prop_.step(c.overlap, -dot(state_[i].v, n), -dot(ai, n) + curve);
     if (s.time_in_contact <= 0.0) {
         p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
         return false;
     }
     const double meff = mass_[i];
     const double Jn = meff * s.j_per_m, Pn = meff * s.p_per_m;
-    const V3 nm = c.curvature != 0.0 ? walls_.contact(p.wall, x_[i] + (0.5 * dt) * v_[i], r_[i]).normal : n;
+    const V3 nm = c.curvature != 0.0 ? walls_.contact(p.wall, state_[i].x + (0.5 * dt) * state_[i].v, r_[i]).normal : n;
     V3 ft{0, 0, 0};
     if (mu_ > 0.0) {
-        const V3 u = v_[i] - cross(r_[i] * w_[i], n);
+        const V3 u = state_[i].v - cross(r_[i] * state_[i].w, n);
         ft = tangential_force(p.xi, n, u, s.time_in_contact, Jn * inv_dt_, 2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
     }
     out.J = Jn * nm + dt * ft;
@@ -503,7 +501,7 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
 
 dem::PairKernelState Engine::kernel_state() const {
     dem::PairKernelState st;
-    st.bead = pack_.data();
+    st.bead = state_.data();
     st.g = g_, st.dt = dt_, st.inv_dt = inv_dt_, st.reach = reach_, st.acc_bound = acc_bound_;
     prop_.coefficients(st.phi, st.inv_w0sq);
     st.mu = mu_, st.kt_per_m = kt_per_m_, st.gt_per_m = gt_per_m_;
@@ -541,7 +539,7 @@ void Engine::pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, 
     cand.clear();
     for (int k = k0; k < k1; ++k) {
         PairSlot& p = pairs_[k];
-        const V3 d = x_[p.i] - x_[p.j];
+        const V3 d = state_[p.i].x - state_[p.j].x;
         const double reach = p.rsum + reach_;
         if (dot(d, d) > reach * reach) {
             p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
@@ -577,7 +575,7 @@ void Engine::pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, 
 
 void Engine::step() {
     const int np = static_cast<int>(pairs_.size()), nw = static_cast<int>(wall_pairs_.size());
-    const int n = static_cast<int>(x_.size());
+    const int n = static_cast<int>(state_.size());
     const double dt = dt_;
     const V3 gdt = dt * g_, gdt2 = (0.5 * dt * dt) * g_;
     double max_ov = 0.0, max_ov_wall = 0.0, max_v2 = 0.0, max_d2 = 0.0, max_a2 = dot(g_, g_), min_h = 1e300;
@@ -592,19 +590,17 @@ void Engine::step() {
     auto integrate = [this, dt, &gdt, &gdt2](int i, const V3& J, const V3& P, const V3& T, double& max_a2, double& max_v2,
                                              double& max_d2, double& min_h) {
         const double im = inv_m_[i];
-        jtot_[i] = J;
+        state_[i].jtot = J;
         const V3 acc = g_ + inv_m_dt_[i] * J;
         max_a2 = std::max(max_a2, dot(acc, acc));
-        x_[i] = x_[i] + dt * v_[i] + gdt2 + im * P;
-        v_[i] = v_[i] + gdt + im * J;
-        w_[i] = w_[i] + inv_I_[i] * T;
-        dem::BeadPack& b = pack_[i];
-        b.x = x_[i], b.v = v_[i], b.w = w_[i], b.jtot = J;
-        max_v2 = std::max(max_v2, dot(v_[i], v_[i]));
-        const V3 moved = x_[i] - x0_[i];
+        state_[i].x = state_[i].x + dt * state_[i].v + gdt2 + im * P;
+        state_[i].v = state_[i].v + gdt + im * J;
+        state_[i].w = state_[i].w + inv_I_[i] * T;
+        max_v2 = std::max(max_v2, dot(state_[i].v, state_[i].v));
+        const V3 moved = state_[i].x - state_[i].x0;
         disp2_[i] = dot(moved, moved);
         max_d2 = std::max(max_d2, disp2_[i]);
-        min_h = std::min(min_h, walls_.height(x_[i]));
+        min_h = std::min(min_h, walls_.height(state_[i].x));
     };
     const bool parallel = step_on_team_ && np + nw >= opt_.parallel_min_contacts;
     if (!parallel) {
@@ -620,7 +616,18 @@ void Engine::step() {
             BeadSum& a = acc_[p.i];
             a.J = a.J + o.J, a.P = a.P + o.P, a.T = a.T + o.Ti;
         }
-        for (int i : free_) integrate(i, acc_[i].J, acc_[i].P, acc_[i].T, max_a2, max_v2, max_d2, min_h);
+        const int nf = static_cast<int>(free_.size());
+        int f = 0;
+        if (vector_kernel_) {
+            const dem::BeadKernelState bs{g_, gdt, gdt2, dt, walls_.hole_centre(), walls_.bottom_normal()};
+            dem::StepExtremes ext{max_a2, max_v2, max_d2, min_h};
+            f = dem::integrate_beads4(bs, free_.data(), nf, state_.data(), acc_.data(), disp2_.data(), ext);
+            max_a2 = ext.a2, max_v2 = ext.v2, max_d2 = ext.d2, min_h = ext.min_h;
+        }
+        for (; f < nf; ++f) {
+            const int i = free_[f];
+            integrate(i, acc_[i].J, acc_[i].P, acc_[i].T, max_a2, max_v2, max_d2, min_h);
+        }
     } else {
         const dem::PairKernelState st = kernel_state();
 #pragma omp parallel num_threads(threads_)
@@ -694,14 +701,14 @@ void Engine::step() {
 double Engine::max_overlap_rel(bool include_fixed_pairs) const {
     double best = 0.0;
     for (const PairSlot& p : pairs_) {
-        const double ov = r_[p.i] + r_[p.j] - norm(x_[p.i] - x_[p.j]);
+        const double ov = r_[p.i] + r_[p.j] - norm(state_[p.i].x - state_[p.j].x);
         best = std::max(best, ov / std::min(r_[p.i], r_[p.j]));
     }
-    for (int i = 0; i < static_cast<int>(x_.size()); ++i) {
+    for (int i = 0; i < static_cast<int>(state_.size()); ++i) {
         if (!alive_[i] || (fixed_[i] && !include_fixed_pairs)) continue;
         for (int wall = 0; wall < dem::kWallCount; ++wall) {
             if (wall == dem::kShutter && !shutter_) continue;
-            best = std::max(best, walls_.contact(wall, x_[i], r_[i]).overlap / r_[i]);
+            best = std::max(best, walls_.contact(wall, state_[i].x, r_[i]).overlap / r_[i]);
         }
     }
     return best;
@@ -709,21 +716,21 @@ double Engine::max_overlap_rel(bool include_fixed_pairs) const {
 
 EnergySample Engine::energies() const {
     EnergySample e;
-    for (std::size_t i = 0; i < x_.size(); ++i) {
+    for (std::size_t i = 0; i < state_.size(); ++i) {
         if (!alive_[i]) continue;
-        e.potential_J -= mass_[i] * dot(g_, x_[i]);
+        e.potential_J -= mass_[i] * dot(g_, state_[i].x);
         if (fixed_[i]) continue;
-        e.kinetic_J += 0.5 * mass_[i] * dot(v_[i], v_[i]) + 0.5 / inv_I_[i] * dot(w_[i], w_[i]);
+        e.kinetic_J += 0.5 * mass_[i] * dot(state_[i].v, state_[i].v) + 0.5 / inv_I_[i] * dot(state_[i].w, state_[i].w);
     }
     for (const PairSlot& p : pairs_) {
         if (fixed_[p.i] && fixed_[p.j]) continue;  // immobilised together: no spring between them acts
-        const double ov = r_[p.i] + r_[p.j] - norm(x_[p.i] - x_[p.j]);
+        const double ov = r_[p.i] + r_[p.j] - norm(state_[p.i].x - state_[p.j].x);
         if (ov <= 0.0) continue;
         const double meff = 1.0 / ((fixed_[p.i] ? 0.0 : inv_m_[p.i]) + (fixed_[p.j] ? 0.0 : inv_m_[p.j]));
         e.elastic_J += 0.5 * meff * (w0sq_ * ov * ov + 2.0 / 7.0 * kt_per_m_ * dot(p.xi, p.xi));
     }
     for (const WallSlot& p : wall_pairs_) {
-        const double ov = walls_.contact(p.wall, x_[p.i], r_[p.i]).overlap;
+        const double ov = walls_.contact(p.wall, state_[p.i].x, r_[p.i]).overlap;
         if (ov <= 0.0) continue;
         e.elastic_J += 0.5 * mass_[p.i] * (w0sq_ * ov * ov + 2.0 / 7.0 * kt_per_m_ * dot(p.xi, p.xi));
     }
@@ -732,13 +739,13 @@ EnergySample Engine::energies() const {
 
 BeadList Engine::bead_list() const {
     BeadList out;
-    out.reserve(x_.size());
-    for (std::size_t i = 0; i < x_.size(); ++i) {
+    out.reserve(state_.size());
+    for (std::size_t i = 0; i < state_.size(); ++i) {
         if (!alive_[i]) continue;
         Bead b = scene_.beads[i];
-        b.centre_um = 1e6 * x_[i];
-        b.velocity_um_s = 1e6 * v_[i];
-        b.angular_velocity_rad_s = w_[i];
+        b.centre_um = 1e6 * state_[i].x;
+        b.velocity_um_s = 1e6 * state_[i].v;
+        b.angular_velocity_rad_s = state_[i].w;
         b.fixed = fixed_[i] != 0;
         out.push_back(std::move(b));
     }
@@ -792,7 +799,8 @@ SimulationResult Engine::run(const Progress& progress) {
     for (std::size_t ph = 0; ph < scene_.phases.size(); ++ph) {
         const Phase& phase = scene_.phases[ph];
         if (ph > 0) set_phase(phase);
-        std::vector<V3> start = x_;
+        std::vector<V3> start(state_.size());
+        for (std::size_t i = 0; i < state_.size(); ++i) start[i] = state_[i].x;
         std::vector<char> alive_start = alive_;
         int discharged_here = 0;
         const Progress pp = progress.sub(static_cast<double>(s) / total_steps,
@@ -815,10 +823,10 @@ SimulationResult Engine::run(const Progress& progress) {
             res.max_speed_m_s = std::max(res.max_speed_m_s, step_max_speed_);
             if (step_max_speed_ > slow_m_s) last_busy_t = t;
             // Beads whose centre fell below the shutter level have left.
-            for (std::size_t i = 0; step_min_height_ < -walls_.hole_depth() && i < x_.size(); ++i) {
-                if (alive_[i] && !fixed_[i] && walls_.height(x_[i]) < -walls_.hole_depth()) {
-                    removed_energy_ += 0.5 * mass_[i] * dot(v_[i], v_[i]) + 0.5 / inv_I_[i] * dot(w_[i], w_[i]) -
-                                       mass_[i] * dot(g_, x_[i]);
+            for (std::size_t i = 0; step_min_height_ < -walls_.hole_depth() && i < state_.size(); ++i) {
+                if (alive_[i] && !fixed_[i] && walls_.height(state_[i].x) < -walls_.hole_depth()) {
+                    removed_energy_ += 0.5 * mass_[i] * dot(state_[i].v, state_[i].v) + 0.5 / inv_I_[i] * dot(state_[i].w, state_[i].w) -
+                                       mass_[i] * dot(g_, state_[i].x);
                     alive_[i] = 0;
                     res.discharged_ids.push_back(scene_.beads[i].id);
                     ++discharged_here;
@@ -833,8 +841,8 @@ SimulationResult Engine::run(const Progress& progress) {
         PhaseSummary sum;
         sum.name = phase.name;
         sum.discharged = discharged_here;
-        for (std::size_t i = 0; i < x_.size(); ++i) {
-            if (alive_[i] && alive_start[i]) sum.max_displacement_um = std::max(sum.max_displacement_um, 1e6 * norm(x_[i] - start[i]));
+        for (std::size_t i = 0; i < state_.size(); ++i) {
+            if (alive_[i] && alive_start[i]) sum.max_displacement_um = std::max(sum.max_displacement_um, 1e6 * norm(state_[i].x - start[i]));
         }
         sum.beads = bead_list();
         snapshot(obs.on_phase_end, s * dt_, s, phase.name);

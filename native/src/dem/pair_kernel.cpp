@@ -9,105 +9,29 @@
 
 #include <algorithm>
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#include <immintrin.h>
-#define TOMODEM_HAVE_AVX2_KERNEL 1
-#endif
+#include "dem/avx2_lanes.hpp"
 
 namespace tomodem::dem {
 
 #ifdef TOMODEM_HAVE_AVX2_KERNEL
 
-#define AVX2 __attribute__((target("avx2"), always_inline)) inline
-
-namespace {
-
-struct R {
-    __m256d v;
-};
-struct Mask {
-    __m256d m;
-};
-struct R3 {
-    R x, y, z;
-};
-
-AVX2 R bc(double a) { return {_mm256_set1_pd(a)}; }
-AVX2 R operator+(R a, R b) { return {_mm256_add_pd(a.v, b.v)}; }
-AVX2 R operator-(R a, R b) { return {_mm256_sub_pd(a.v, b.v)}; }
-AVX2 R operator*(R a, R b) { return {_mm256_mul_pd(a.v, b.v)}; }
-AVX2 R operator/(R a, R b) { return {_mm256_div_pd(a.v, b.v)}; }
-AVX2 R neg(R a) { return {_mm256_xor_pd(a.v, _mm256_set1_pd(-0.0))}; }  // exact, as unary minus
-AVX2 R sqrt(R a) { return {_mm256_sqrt_pd(a.v)}; }
-// Ordered comparisons: false with a NaN, as the scalar operators.
-AVX2 Mask operator>(R a, R b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_GT_OQ)}; }
-AVX2 Mask operator<(R a, R b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_LT_OQ)}; }
-AVX2 Mask operator>=(R a, R b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_GE_OQ)}; }
-AVX2 Mask operator&(Mask a, Mask b) { return {_mm256_and_pd(a.m, b.m)}; }
-AVX2 Mask operator|(Mask a, Mask b) { return {_mm256_or_pd(a.m, b.m)}; }
-AVX2 R select(Mask m, R yes, R no) { return {_mm256_blendv_pd(no.v, yes.v, m.m)}; }
-AVX2 R3 select(Mask m, const R3& yes, const R3& no) {
-    return {select(m, yes.x, no.x), select(m, yes.y, no.y), select(m, yes.z, no.z)};
-}
-AVX2 unsigned bits(Mask m) { return static_cast<unsigned>(_mm256_movemask_pd(m.m)); }
-
-AVX2 R3 operator+(const R3& a, const R3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-AVX2 R3 operator-(const R3& a, const R3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-AVX2 R3 operator*(R s, const R3& a) { return {s * a.x, s * a.y, s * a.z}; }
-AVX2 R dot(const R3& a, const R3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-AVX2 R3 cross(const R3& a, const R3& b) {
-    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-AVX2 R norm(const R3& a) { return sqrt(dot(a, a)); }
-// std::max(a, b) is (a < b) ? b : a; kept exactly (signed zeros included).
-AVX2 R max_std(R a, R b) { return select(a < b, b, a); }
-
-AVX2 R lanes(double a0, double a1, double a2, double a3) { return {_mm256_setr_pd(a0, a1, a2, a3)}; }
-AVX2 R3 bc3(const V3& a) { return {bc(a[0]), bc(a[1]), bc(a[2])}; }
-
-// 4 x 4 transpose: quad l of the input holds lane l's (x, y, z, w); the
-// output holds x, y, z, w of the four lanes. Its own inverse.
-AVX2 void transpose(__m256d& a, __m256d& b, __m256d& c, __m256d& d) {
-    const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
-    const __m256d t2 = _mm256_unpacklo_pd(c, d), t3 = _mm256_unpackhi_pd(c, d);
-    a = _mm256_permute2f128_pd(t0, t2, 0x20), b = _mm256_permute2f128_pd(t1, t3, 0x20);
-    c = _mm256_permute2f128_pd(t0, t2, 0x31), d = _mm256_permute2f128_pd(t1, t3, 0x31);
-}
-// The quads at q[0..3] (32-byte aligned), one per lane: the vector and the fourth field.
-AVX2 R3 load_quads(const double* const (&q)[4], R& fourth) {
-    __m256d a = _mm256_load_pd(q[0]), b = _mm256_load_pd(q[1]), c = _mm256_load_pd(q[2]), d = _mm256_load_pd(q[3]);
-    transpose(a, b, c, d);
-    fourth = {d};
-    return {{a}, {b}, {c}};
-}
-AVX2 void store_quads(double* const (&q)[4], const R3& v, R fourth) {
-    __m256d a = v.x.v, b = v.y.v, c = v.z.v, d = fourth.v;
-    transpose(a, b, c, d);
-    _mm256_store_pd(q[0], a), _mm256_store_pd(q[1], b), _mm256_store_pd(q[2], c), _mm256_store_pd(q[3], d);
-}
-// Field `member` (a quad) of the records rec[0..3].
-template <class T, class M>
-AVX2 void quad_ptrs(T* const (&rec)[4], M member, const double* (&q)[4]) {
-    for (int l = 0; l < 4; ++l) q[l] = (rec[l]->*member).data();
-}
-
-}  // namespace
+using namespace avx2;
 
 bool pair_kernel_available() { return __builtin_cpu_supports("avx2"); }
 
 __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s, PairSlot* const* pp, Impulse* const* out,
                                                          BeadSum* acc, double& max_ov) {
     PairSlot* const p[4] = {pp[0], pp[1], pp[2], pp[3]};
-    const BeadPack* const bi[4] = {&s.bead[p[0]->i], &s.bead[p[1]->i], &s.bead[p[2]->i], &s.bead[p[3]->i]};
-    const BeadPack* const bj[4] = {&s.bead[p[0]->j], &s.bead[p[1]->j], &s.bead[p[2]->j], &s.bead[p[3]->j]};
+    const BeadState* const bi[4] = {&s.bead[p[0]->i], &s.bead[p[1]->i], &s.bead[p[2]->i], &s.bead[p[3]->i]};
+    const BeadState* const bj[4] = {&s.bead[p[0]->j], &s.bead[p[1]->j], &s.bead[p[2]->j], &s.bead[p[3]->j]};
     const double* q[4];
     const double dt = s.dt;
     const R zero = bc(0.0);
     const R3 zero3{zero, zero, zero};
     R ri, rj, rsum;
-    quad_ptrs(bi, &BeadPack::x, q);
+    quad_ptrs(bi, &BeadState::x, q);
     const R3 xi_ = load_quads(q, ri);
-    quad_ptrs(bj, &BeadPack::x, q);
+    quad_ptrs(bj, &BeadState::x, q);
     const R3 d = xi_ - load_quads(q, rj);
     quad_ptrs(p, &PairSlot::xi, q);
     const R3 xi0 = load_quads(q, rsum);
@@ -118,9 +42,9 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     const R3 n = inv_dist * d;
     const R ov = rsum - dist;
     R inv_m_dt_i, inv_m_dt_j;
-    quad_ptrs(bi, &BeadPack::v, q);
+    quad_ptrs(bi, &BeadState::v, q);
     const R3 vi = load_quads(q, inv_m_dt_i);
-    quad_ptrs(bj, &BeadPack::v, q);
+    quad_ptrs(bj, &BeadState::v, q);
     const R3 vrel = vi - load_quads(q, inv_m_dt_j);
     const R vn = dot(vrel, n);
     const R vv = dot(vrel, vrel);
@@ -137,13 +61,13 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     R meff, fixed_i, fixed_j, pad;
     quad_ptrs(p, &PairSlot::j_prev, q);
     const R3 jprev = load_quads(q, meff);
-    quad_ptrs(bi, &BeadPack::w, q);
+    quad_ptrs(bi, &BeadState::w, q);
     const R3 wi = load_quads(q, fixed_i);
-    quad_ptrs(bj, &BeadPack::w, q);
+    quad_ptrs(bj, &BeadState::w, q);
     const R3 wj = load_quads(q, fixed_j);
-    quad_ptrs(bi, &BeadPack::jtot, q);
+    quad_ptrs(bi, &BeadState::jtot, q);
     const R3 jtot_i = load_quads(q, pad);
-    quad_ptrs(bj, &BeadPack::jtot, q);
+    quad_ptrs(bj, &BeadState::jtot, q);
     const R3 jtot_j = load_quads(q, pad);
     const R3 g = bc3(s.g);
     const Mask fi = fixed_i > zero, fj = fixed_j > zero;

@@ -14,7 +14,7 @@ namespace tomodem::dem {
 
 // What the kernel reads of the engine: bead state and the step's constants.
 struct PairKernelState {
-    const BeadPack* bead;
+    const BeadState* bead;
     V3 g;
     double dt, inv_dt, reach, acc_bound;
     // The normal propagator over dt (dem/contact_law.hpp): [y, v] -> [y, v].

@@ -58,6 +58,8 @@ public:
     const char* outside_reason(const V3& x) const;
 
     double hole_depth() const { return depth_; }
+    const V3& hole_centre() const { return hole_centre_; }
+    const V3& bottom_normal() const { return normal_; }
     double radius() const { return radius_; }
 
 private:

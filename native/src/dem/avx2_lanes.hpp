@@ -1,0 +1,98 @@
+// AVX2 lanes for the DEM kernels (pair_kernel.cpp, bead_kernel.cpp): four
+// doubles per value, the IEEE operations of the scalar code one for one (no
+// fused multiply-add: it would change the bits), masks for branches, and
+// the 4 x 4 transposes that move the 32-byte quads of dem/contact_slots.hpp.
+// Everything carries target("avx2") and internal linkage, so only the
+// kernels' own translation units contain AVX2 code, chosen at run time.
+#pragma once
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define TOMODEM_HAVE_AVX2_KERNEL 1
+#endif
+
+#ifdef TOMODEM_HAVE_AVX2_KERNEL
+
+#include "dem/contact_slots.hpp"
+
+#define TOMODEM_AVX2 __attribute__((target("avx2"), always_inline)) inline
+
+namespace tomodem::dem::avx2 {
+namespace {  // internal linkage: each kernel's translation unit its own copy
+
+
+struct R {
+    __m256d v;
+};
+struct Mask {
+    __m256d m;
+};
+struct R3 {
+    R x, y, z;
+};
+
+TOMODEM_AVX2 R bc(double a) { return {_mm256_set1_pd(a)}; }
+TOMODEM_AVX2 R operator+(R a, R b) { return {_mm256_add_pd(a.v, b.v)}; }
+TOMODEM_AVX2 R operator-(R a, R b) { return {_mm256_sub_pd(a.v, b.v)}; }
+TOMODEM_AVX2 R operator*(R a, R b) { return {_mm256_mul_pd(a.v, b.v)}; }
+TOMODEM_AVX2 R operator/(R a, R b) { return {_mm256_div_pd(a.v, b.v)}; }
+TOMODEM_AVX2 R neg(R a) { return {_mm256_xor_pd(a.v, _mm256_set1_pd(-0.0))}; }  // exact, as unary minus
+TOMODEM_AVX2 R sqrt(R a) { return {_mm256_sqrt_pd(a.v)}; }
+// Ordered comparisons: false with a NaN, as the scalar operators.
+TOMODEM_AVX2 Mask operator>(R a, R b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_GT_OQ)}; }
+TOMODEM_AVX2 Mask operator<(R a, R b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_LT_OQ)}; }
+TOMODEM_AVX2 Mask operator>=(R a, R b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_GE_OQ)}; }
+TOMODEM_AVX2 Mask operator&(Mask a, Mask b) { return {_mm256_and_pd(a.m, b.m)}; }
+TOMODEM_AVX2 Mask operator|(Mask a, Mask b) { return {_mm256_or_pd(a.m, b.m)}; }
+TOMODEM_AVX2 R select(Mask m, R yes, R no) { return {_mm256_blendv_pd(no.v, yes.v, m.m)}; }
+TOMODEM_AVX2 R3 select(Mask m, const R3& yes, const R3& no) {
+    return {select(m, yes.x, no.x), select(m, yes.y, no.y), select(m, yes.z, no.z)};
+}
+TOMODEM_AVX2 unsigned bits(Mask m) { return static_cast<unsigned>(_mm256_movemask_pd(m.m)); }
+
+TOMODEM_AVX2 R3 operator+(const R3& a, const R3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+TOMODEM_AVX2 R3 operator-(const R3& a, const R3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+TOMODEM_AVX2 R3 operator*(R s, const R3& a) { return {s * a.x, s * a.y, s * a.z}; }
+TOMODEM_AVX2 R dot(const R3& a, const R3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+TOMODEM_AVX2 R3 cross(const R3& a, const R3& b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+TOMODEM_AVX2 R norm(const R3& a) { return sqrt(dot(a, a)); }
+// std::max(a, b) is (a < b) ? b : a; kept exactly (signed zeros included).
+TOMODEM_AVX2 R max_std(R a, R b) { return select(a < b, b, a); }
+// std::min(a, b) is (b < a) ? b : a.
+TOMODEM_AVX2 R min_std(R a, R b) { return select(b < a, b, a); }
+
+TOMODEM_AVX2 R lanes(double a0, double a1, double a2, double a3) { return {_mm256_setr_pd(a0, a1, a2, a3)}; }
+TOMODEM_AVX2 R3 bc3(const V3& a) { return {bc(a[0]), bc(a[1]), bc(a[2])}; }
+
+// 4 x 4 transpose: quad l of the input holds lane l's (x, y, z, w); the
+// output holds x, y, z, w of the four lanes. Its own inverse.
+TOMODEM_AVX2 void transpose(__m256d& a, __m256d& b, __m256d& c, __m256d& d) {
+    const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
+    const __m256d t2 = _mm256_unpacklo_pd(c, d), t3 = _mm256_unpackhi_pd(c, d);
+    a = _mm256_permute2f128_pd(t0, t2, 0x20), b = _mm256_permute2f128_pd(t1, t3, 0x20);
+    c = _mm256_permute2f128_pd(t0, t2, 0x31), d = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+// The quads at q[0..3] (32-byte aligned), one per lane: the vector and the fourth field.
+TOMODEM_AVX2 R3 load_quads(const double* const (&q)[4], R& fourth) {
+    __m256d a = _mm256_load_pd(q[0]), b = _mm256_load_pd(q[1]), c = _mm256_load_pd(q[2]), d = _mm256_load_pd(q[3]);
+    transpose(a, b, c, d);
+    fourth = {d};
+    return {{a}, {b}, {c}};
+}
+TOMODEM_AVX2 void store_quads(double* const (&q)[4], const R3& v, R fourth) {
+    __m256d a = v.x.v, b = v.y.v, c = v.z.v, d = fourth.v;
+    transpose(a, b, c, d);
+    _mm256_store_pd(q[0], a), _mm256_store_pd(q[1], b), _mm256_store_pd(q[2], c), _mm256_store_pd(q[3], d);
+}
+// Field `member` (a quad) of the records rec[0..3].
+template <class T, class M>
+TOMODEM_AVX2 void quad_ptrs(T* const (&rec)[4], M member, const double* (&q)[4]) {
+    for (int l = 0; l < 4; ++l) q[l] = (rec[l]->*member).data();
+}
+
+}  // namespace
+}  // namespace tomodem::dem::avx2
+
+#endif
