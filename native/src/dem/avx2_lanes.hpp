@@ -92,6 +92,38 @@ TOMODEM_AVX2 void quad_ptrs(T* const (&rec)[4], M member, const double* (&q)[4])
     for (int l = 0; l < 4; ++l) q[l] = (rec[l]->*member).data();
 }
 
+// engine.cpp's tangential_force() with tau = dt, lane by lane (Cundall-Strack:
+// the spring rotated into the tangent plane keeping its length, extended by
+// the slip, capped at mu times the mean normal force): returns the force and
+// updates the spring xi. meff: the contact's effective mass; Jn its normal impulse.
+struct TangentialLaw {
+    double dt, inv_dt, mu, kt_per_m, gt_per_m;
+};
+TOMODEM_AVX2 R3 tangential_force(const TangentialLaw& law, R3& xi, const R3& n, const R3& u, R meff, R Jn) {
+    const R zero = bc(0.0);
+    const R3 ut = u - dot(u, n) * n;
+    const R old2 = dot(xi, xi);
+    const Mask had = old2 > zero;
+    const R3 xr = xi - dot(xi, n) * n;
+    const R now2 = dot(xr, xr);
+    const Mask keep_length = had & (now2 > zero);
+    xi = select(keep_length, sqrt(old2 / now2) * xr, select(had, xr, xi));
+    xi = xi + bc(law.dt) * ut;
+    const R mt = bc(2.0 / 7.0) * meff;
+    const R kt = bc(law.kt_per_m) * mt, gt = bc(law.gt_per_m) * mt;
+    R3 ft = neg(kt) * xi - gt * ut;
+    const R fn = Jn * bc(law.inv_dt);
+    const R cap = bc(law.mu) * select(fn < zero, zero, fn);  // std::max(fn, 0.0)
+    const R f2 = dot(ft, ft);
+    const Mask slide = f2 > cap * cap;
+    if (bits(slide)) {  // the square root and divisions only where a lane slides
+        const R3 ft_cap = (cap / sqrt(f2)) * ft;
+        xi = select(slide, (bc(-1.0) / kt) * (ft_cap + gt * ut), xi);
+        ft = select(slide, ft_cap, ft);
+    }
+    return ft;
+}
+
 }  // namespace
 }  // namespace tomodem::dem::avx2
 

@@ -18,10 +18,12 @@ struct alignas(32) PairSlot {
     int i = 0, j = 0;
     double inv_rmin = 0.0;  // 1 / min(r_i, r_j) (1/m)
 };
-struct WallSlot {
-    int i, wall;
-    V3 xi;
-    V3 j_prev;
+struct alignas(32) WallSlot {
+    V3 xi{0, 0, 0};      // tangential spring (m)
+    double pad_xi = 0.0;
+    V3 j_prev{0, 0, 0};  // impulse on the bead over the previous step (N s)
+    double pad_j = 0.0;
+    int i = 0, wall = 0;  // bead, and which wall (dem::Wall)
 };
 // On bead i: velocity impulse (N s), position impulse (N s^2); torque
 // impulses on i and j (N m s). The fourth field of each quad is padding, kept

@@ -17,6 +17,7 @@
 #include "dem/contact_slots.hpp"
 #include "dem/pair_kernel.hpp"
 #include "dem/thread_tuner.hpp"
+#include "dem/wall_kernel.hpp"
 #include "dem/walls.hpp"
 #include "tomodem/dem.hpp"
 #include "tomodem/error.hpp"
@@ -196,6 +197,9 @@ private:
     void pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, const dem::PairKernelState& st,
                     BeadSum* acc);
     bool wall_impulse(WallSlot& p, Impulse& out, double& max_ov) const;
+    dem::WallKernelState wall_kernel_state() const;
+    // Wall contacts k0 .. k1-1 in index order, as pair_range does pairs.
+    void wall_range(int k0, int k1, double& max_ov, const dem::WallKernelState& st, BeadSum* acc);
     double max_overlap_rel(bool include_fixed_pairs) const;
     EnergySample energies() const;
     BeadList bead_list() const;
@@ -335,7 +339,11 @@ void Engine::rebuild() {
         if (fixed_[i]) continue;
         for (int wall = 0; wall < dem::kWallCount; ++wall) {
             if (wall == dem::kShutter && !shutter_) continue;
-            if (walls_.contact(wall, state_[i].x, r_[i]).overlap > -skin_) nw.push_back({i, wall, {0, 0, 0}, {0, 0, 0}});
+            if (walls_.contact(wall, state_[i].x, r_[i]).overlap > -skin_) {
+                WallSlot ws;
+                ws.i = i, ws.wall = wall;
+                nw.push_back(ws);
+            }
         }
     }
     for (std::size_t a = 0, b = 0; a < nw.size() && b < wall_pairs_.size();) {
@@ -573,6 +581,55 @@ void Engine::pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, 
     for (; c < nc; ++c) scalar(cand[c]);
 }
 
+dem::WallKernelState Engine::wall_kernel_state() const {
+    dem::WallKernelState st;
+    st.bead = state_.data(), st.mass = mass_.data(), st.walls = &walls_;
+    st.g = g_, st.dt = dt_, st.inv_dt = inv_dt_;
+    prop_.coefficients(st.phi, st.inv_w0sq);
+    st.mu = mu_, st.kt_per_m = kt_per_m_, st.gt_per_m = gt_per_m_;
+    return st;
+}
+
+void Engine::wall_range(int k0, int k1, double& max_ov, const dem::WallKernelState& st, BeadSum* acc) {
+    Impulse o;
+    auto scalar = [&](int k) {
+        Impulse& out = acc ? o : wall_out_[k];
+        if (wall_impulse(wall_pairs_[k], out, max_ov)) {
+            if (acc) {
+                BeadSum& a = acc[wall_pairs_[k].i];
+                quad(a.J) += quad(out.J), quad(a.P) += quad(out.P), quad(a.T) += quad(out.Ti);
+            }
+        } else if (!acc) {
+            out.overlap_rel = -1.0;
+        }
+    };
+    int k = k0;
+    if (vector_kernel_) {
+        Impulse o4[4];
+        Impulse* out[4] = {&o4[0], &o4[1], &o4[2], &o4[3]};
+        for (; k + 4 <= k1; k += 4) {
+            WallSlot* const lanes[4] = {&wall_pairs_[k], &wall_pairs_[k + 1], &wall_pairs_[k + 2], &wall_pairs_[k + 3]};
+            if (!acc) {
+                for (int l = 0; l < 4; ++l) out[l] = &wall_out_[k + l];
+            }
+            const unsigned m = dem::wall_impulses4(st, lanes, out, acc, max_ov);
+            if (!(m & dem::kScalarLanes)) continue;
+            for (int l = 0; l < 4; ++l) {
+                if (m & (16u << l)) {
+                    scalar(k + l);
+                } else {
+                    max_ov = std::max(max_ov, out[l]->overlap_rel);
+                    if (acc) {
+                        BeadSum& a = acc[lanes[l]->i];
+                        quad(a.J) += quad(out[l]->J), quad(a.P) += quad(out[l]->P), quad(a.T) += quad(out[l]->Ti);
+                    }
+                }
+            }
+        }
+    }
+    for (; k < k1; ++k) scalar(k);
+}
+
 void Engine::step() {
     const int np = static_cast<int>(pairs_.size()), nw = static_cast<int>(wall_pairs_.size());
     const int n = static_cast<int>(state_.size());
@@ -609,13 +666,7 @@ void Engine::step() {
         // sums exactly the terms, in exactly the order, of the gather below.
         acc_.assign(n, BeadSum{});
         pair_range(0, np, cand_, max_ov, kernel_state(), acc_.data());
-        Impulse o;
-        for (int k = 0; k < nw; ++k) {
-            WallSlot& p = wall_pairs_[k];
-            if (!wall_impulse(p, o, max_ov_wall)) continue;
-            BeadSum& a = acc_[p.i];
-            a.J = a.J + o.J, a.P = a.P + o.P, a.T = a.T + o.Ti;
-        }
+        wall_range(0, nw, max_ov_wall, wall_kernel_state(), acc_.data());
         const int nf = static_cast<int>(free_.size());
         int f = 0;
         if (vector_kernel_) {
@@ -630,6 +681,7 @@ void Engine::step() {
         }
     } else {
         const dem::PairKernelState st = kernel_state();
+        const dem::WallKernelState wst = wall_kernel_state();
 #pragma omp parallel num_threads(threads_)
         {
             // Each thread a contiguous share of the pairs, as schedule(static).
@@ -640,11 +692,10 @@ void Engine::step() {
             pair_range(k0, k1, cand, my_max, st, nullptr);
 #pragma omp critical(tomodem_dem_max_overlap)
             max_ov = std::max(max_ov, my_max);
+            // Wall contacts by groups of four (the kernel's), shared out statically.
+            const int groups = (nw + 3) / 4;
 #pragma omp for schedule(static) reduction(max : max_ov_wall)
-            for (int k = 0; k < nw; ++k) {
-                Impulse& out = wall_out_[k];
-                if (!wall_impulse(wall_pairs_[k], out, max_ov_wall)) out.overlap_rel = -1.0;
-            }
+            for (int gr = 0; gr < groups; ++gr) wall_range(4 * gr, std::min(nw, 4 * gr + 4), max_ov_wall, wst, nullptr);
             // Gather per bead in its fixed contact order (after the implicit
             // barrier). No barrier of its own: the region's end is one, and
             // the reductions are complete there (two waits per step, not three).

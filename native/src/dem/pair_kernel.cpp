@@ -92,25 +92,7 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     R3 ft = zero3, xi = xi0;  // without friction the spring stays as it is
     if (s.mu > 0.0) {
         const R3 u = vrel - cross(ri * wi + rj * wj, n);
-        // tangential_force(), tau = dt.
-        const R3 ut = u - dot(u, n) * n;
-        const R old2 = dot(xi0, xi0);
-        const Mask had = old2 > zero;
-        const R3 xr = xi0 - dot(xi0, n) * n;
-        const R now2 = dot(xr, xr);
-        const Mask keep_length = had & (now2 > zero);
-        xi = select(keep_length, sqrt(old2 / now2) * xr, select(had, xr, xi0));
-        xi = xi + bc(dt) * ut;
-        const R mt = bc(2.0 / 7.0) * meff;
-        const R kt = bc(s.kt_per_m) * mt, gt = bc(s.gt_per_m) * mt;
-        ft = neg(kt) * xi - gt * ut;
-        const R fn = Jn * bc(s.inv_dt);
-        const R cap = bc(s.mu) * select(fn < zero, zero, fn);  // std::max(fn, 0.0)
-        const R f2 = dot(ft, ft);
-        const Mask slide = f2 > cap * cap;
-        const R3 ft_cap = (cap / sqrt(f2)) * ft;
-        xi = select(slide, (bc(-1.0) / kt) * (ft_cap + gt * ut), xi);
-        ft = select(slide, ft_cap, ft);
+        ft = tangential_force({dt, s.inv_dt, s.mu, s.kt_per_m, s.gt_per_m}, xi, n, u, meff, Jn);
     }
     const R3 nxf = cross(n, ft);
     const R3 Jv = Jn * nm + bc(dt) * ft;

@@ -59,6 +59,9 @@ public:
 
     double hole_depth() const { return depth_; }
     const V3& hole_centre() const { return hole_centre_; }
+    const V3& axis_point() const { return axis_point_; }
+    const V3& axis_dir() const { return axis_dir_; }
+    double hole_radius() const { return hole_radius_; }
     const V3& bottom_normal() const { return normal_; }
     double radius() const { return radius_; }
 
