@@ -3,6 +3,7 @@
 // step and finds contact instants by cubic Hermite interpolation of the gap.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <functional>
 #include <random>
@@ -139,6 +140,34 @@ inline Scene hourglass(int n, double hole_radius_um, double settle_s, double ope
                 s.beads.push_back(bead(id++, x + jitter(rng), y + jitter(rng), 1000 + 360 + k * 0.9 * pitch, r));
             }
         }
+    }
+    return s;
+}
+
+// Rotation by angle t about the unit axis k (Rodrigues).
+inline std::array<double, 3> rotate(const std::array<double, 3>& v, const std::array<double, 3>& k, double t) {
+    const double c = std::cos(t), s = std::sin(t), kv = k[0] * v[0] + k[1] * v[1] + k[2] * v[2];
+    const std::array<double, 3> kx = {k[1] * v[2] - k[2] * v[1], k[2] * v[0] - k[0] * v[2], k[0] * v[1] - k[1] * v[0]};
+    std::array<double, 3> r;
+    for (int d = 0; d < 3; ++d) r[d] = v[d] * c + kx[d] * s + k[d] * kv * (1 - c);
+    return r;
+}
+
+// A scene turned by angle t about the unit axis k through origin (um):
+// container, beads, velocities and gravity alike.
+inline Scene rotated(Scene s, const std::array<double, 3>& k, double t, const std::array<double, 3>& origin) {
+    auto point = [&](const std::array<double, 3>& p) {
+        const std::array<double, 3> q = rotate({p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]}, k, t);
+        return std::array<double, 3>{q[0] + origin[0], q[1] + origin[1], q[2] + origin[2]};
+    };
+    s.container.axis_point_um = point(s.container.axis_point_um);
+    s.container.axis_dir = rotate(s.container.axis_dir, k, t);
+    s.container.bottom_point_um = point(s.container.bottom_point_um);
+    s.container.bottom_normal = rotate(s.container.bottom_normal, k, t);
+    s.gravity_m_s2 = rotate(s.gravity_m_s2, k, t);
+    for (Bead& b : s.beads) {
+        b.centre_um = point(b.centre_um);
+        b.velocity_um_s = rotate(b.velocity_um_s, k, t);
     }
     return s;
 }

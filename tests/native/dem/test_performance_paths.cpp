@@ -83,6 +83,20 @@ TEST(FastPaths, VectorPairKernelGivesTheScalarBits) {
     }
 }
 
+// The wall kernel (dem/wall_kernel.cpp) in a container tilted by 20
+// degrees: no wall normal or axis along a coordinate, so every lane of the
+// cylinder, plane and shutter geometry carries all three components.
+TEST(FastPaths, VectorKernelsGiveTheScalarBitsInATiltedContainer) {
+    if (!dem::pair_kernel_available()) GTEST_SKIP() << "this CPU has no AVX2";
+    const Scene s = test::rotated(discharging_pack(), {0.6, 0.8, 0.0}, 20.0 * std::acos(-1.0) / 180.0, {100, -200, 1000});
+    SimulationOptions vec, sca;
+    vec.threads = sca.threads = 1;
+    sca.vector_kernel = false;
+    const SimulationResult a = simulate(s, vec, {}), b = simulate(s, sca, {});
+    ASSERT_GT(a.discharged_ids.size(), 0u);
+    expect_same_bits(a, b);
+}
+
 TEST(FastPaths, NeighbourSkinChangesRebuildsButNotTheTrajectory) {
     const Scene s = discharging_pack();
     SimulationOptions thin, thick;

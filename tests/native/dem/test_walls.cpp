@@ -16,32 +16,6 @@ namespace {
 
 using V = std::array<double, 3>;
 
-// Rotation by angle t about the unit axis k (Rodrigues).
-V rotate(const V& v, const V& k, double t) {
-    const double c = std::cos(t), s = std::sin(t), kv = k[0] * v[0] + k[1] * v[1] + k[2] * v[2];
-    const V kx = {k[1] * v[2] - k[2] * v[1], k[2] * v[0] - k[0] * v[2], k[0] * v[1] - k[1] * v[0]};
-    V r;
-    for (int d = 0; d < 3; ++d) r[d] = v[d] * c + kx[d] * s + k[d] * kv * (1 - c);
-    return r;
-}
-
-Scene rotated(Scene s, const V& k, double t, const V& origin) {
-    auto point = [&](const V& p) {
-        const V q = rotate({p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]}, k, t);
-        return V{q[0] + origin[0], q[1] + origin[1], q[2] + origin[2]};
-    };
-    s.container.axis_point_um = point(s.container.axis_point_um);
-    s.container.axis_dir = rotate(s.container.axis_dir, k, t);
-    s.container.bottom_point_um = point(s.container.bottom_point_um);
-    s.container.bottom_normal = rotate(s.container.bottom_normal, k, t);
-    s.gravity_m_s2 = rotate(s.gravity_m_s2, k, t);
-    for (Bead& b : s.beads) {
-        b.centre_um = point(b.centre_um);
-        b.velocity_um_s = rotate(b.velocity_um_s, k, t);
-    }
-    return s;
-}
-
 Scene one_bead_hourglass(double hole, const V& centre, const V& velocity) {
     Scene s = hourglass(1, hole, 0.0, 0.02);
     s.phases = {{"run", 0.02, HoleState::Open}};
