@@ -177,6 +177,7 @@ public:
         threads_ = opt.threads > 0 ? opt.threads : omp_get_max_threads();
         vector_kernel_ = opt.vector_kernel && dem::pair_kernel_available() && dem::bead_kernel_available();
         thread_cand_.resize(static_cast<std::size_t>(std::max(1, threads_)));
+        thread_acc_.resize(thread_cand_.size());
         tuner_ = dem::ThreadTuner(threads_ > 1 && opt.tune_threads);
     }
 
@@ -188,14 +189,13 @@ private:
     void step();
     bool pair_impulse(PairSlot& p, Impulse& out, double& max_ov) const;
     dem::PairKernelState kernel_state() const;
-    // Pairs k0 .. k1-1 in index order. With acc (one thread), each pair
-    // that touches this step adds its impulses to its two beads' sums, in
-    // pair order; without (threads), they are stored in pair_out_[k], whose
-    // overlap_rel stays -1 for a pair that does not touch. Four at a time in
-    // the vector kernel where it runs, the scalar code for lanes that enter
-    // or leave contact within the step.
+    // Pairs k0 .. k1-1 in index order: each pair that touches this step adds
+    // its impulses to its two beads' sums in acc, in pair order; with store,
+    // they are also kept in pair_out_[k], whose overlap_rel is -1 for a pair
+    // that does not touch. Four at a time in the vector kernel where it runs,
+    // the scalar code for lanes that enter or leave contact within the step.
     void pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, const dem::PairKernelState& st,
-                    BeadSum* acc);
+                    BeadSum* acc, bool store);
     bool wall_impulse(WallSlot& p, Impulse& out, double& max_ov) const;
     dem::WallKernelState wall_kernel_state() const;
     // Wall contacts k0 .. k1-1 in index order, as pair_range does pairs.
@@ -237,6 +237,7 @@ private:
     std::vector<int> free_;     // free beads present, in index order
     std::vector<int> cand_;     // pairs within reach this step (one-thread path)
     std::vector<std::vector<int>> thread_cand_;  // the same, per thread
+    std::vector<std::vector<BeadSum>> thread_acc_;  // per-bead sums of each thread's share of the pairs
     // Per bead, the contacts touching it in a fixed order (CSR): pair index,
     // negated-minus-one when the bead is j.
     std::vector<int> adj_start_, adj_;
@@ -528,13 +529,13 @@ inline void add_pair(BeadSum* acc, const PairSlot& p, const Impulse& o) {
 }  // namespace
 
 void Engine::pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, const dem::PairKernelState& st,
-                        BeadSum* acc) {
+                        BeadSum* acc, bool store) {
     Impulse o;
     auto scalar = [&](int k) {
-        Impulse& out = acc ? o : pair_out_[k];
+        Impulse& out = store ? pair_out_[k] : o;
         if (pair_impulse(pairs_[k], out, max_ov)) {
-            if (acc) add_pair(acc, pairs_[k], out);
-        } else if (!acc) {
+            add_pair(acc, pairs_[k], out);
+        } else if (store) {
             out.overlap_rel = -1.0;
         }
     };
@@ -551,7 +552,7 @@ void Engine::pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, 
         const double reach = p.rsum + reach_;
         if (dot(d, d) > reach * reach) {
             p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
-            if (!acc) pair_out_[k].overlap_rel = -1.0;
+            if (store) pair_out_[k].overlap_rel = -1.0;
         } else {
             cand.push_back(k);
         }
@@ -562,10 +563,10 @@ void Engine::pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, 
     int c = 0;
     for (; c + 4 <= nc; c += 4) {
         PairSlot* const lanes[4] = {&pairs_[cand[c]], &pairs_[cand[c + 1]], &pairs_[cand[c + 2]], &pairs_[cand[c + 3]]};
-        if (!acc) {
+        if (store) {
             for (int l = 0; l < 4; ++l) out[l] = &pair_out_[cand[c + l]];
         }
-        const unsigned m = dem::pair_impulses4(st, lanes, out, acc, max_ov);
+        const unsigned m = dem::pair_impulses4(st, lanes, out, acc, store, max_ov);
         if (!(m & dem::kScalarLanes)) continue;  // every lane done by the kernel
         // Some lane needs the scalar code: the kernel has stored every lane
         // and added nothing; lanes are finished here in order.
@@ -574,7 +575,7 @@ void Engine::pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, 
                 scalar(cand[c + l]);
             } else if (m & (1u << l)) {
                 max_ov = std::max(max_ov, out[l]->overlap_rel);
-                if (acc) add_pair(acc, *lanes[l], *out[l]);
+                add_pair(acc, *lanes[l], *out[l]);
             }
         }
     }
@@ -659,18 +660,18 @@ void Engine::step() {
         max_d2 = std::max(max_d2, disp2_[i]);
         min_h = std::min(min_h, walls_.height(state_[i].x));
     };
+    const dem::BeadKernelState bs{g_, gdt, gdt2, dt, walls_.hole_centre(), walls_.bottom_normal()};
     const bool parallel = step_on_team_ && np + nw >= opt_.parallel_min_contacts;
     if (!parallel) {
         // One thread: each contact adds its impulses to its two beads as soon
         // as they are known. Pairs are visited in index order, so every bead
         // sums exactly the terms, in exactly the order, of the gather below.
         acc_.assign(n, BeadSum{});
-        pair_range(0, np, cand_, max_ov, kernel_state(), acc_.data());
+        pair_range(0, np, cand_, max_ov, kernel_state(), acc_.data(), false);
         wall_range(0, nw, max_ov_wall, wall_kernel_state(), acc_.data());
         const int nf = static_cast<int>(free_.size());
         int f = 0;
         if (vector_kernel_) {
-            const dem::BeadKernelState bs{g_, gdt, gdt2, dt, walls_.hole_centre(), walls_.bottom_normal()};
             dem::StepExtremes ext{max_a2, max_v2, max_d2, min_h};
             f = dem::integrate_beads4(bs, free_.data(), nf, state_.data(), acc_.data(), disp2_.data(), ext);
             max_a2 = ext.a2, max_v2 = ext.v2, max_d2 = ext.d2, min_h = ext.min_h;
@@ -689,7 +690,12 @@ void Engine::step() {
             const int k0 = static_cast<int>(static_cast<long>(np) * t / nt), k1 = static_cast<int>(static_cast<long>(np) * (t + 1) / nt);
             std::vector<int>& cand = thread_cand_[t];
             double my_max = 0.0;
-            pair_range(k0, k1, cand, my_max, st, nullptr);
+            // Each thread sums its share of the pairs into its own per-bead
+            // sums, as the one-thread path does. Threads after the first also
+            // keep each pair's impulses: a bead whose contacts fall in two
+            // shares continues the first share's sum with them, in pair order.
+            thread_acc_[t].assign(n, BeadSum{});
+            pair_range(k0, k1, cand, my_max, st, thread_acc_[t].data(), t > 0);
 #pragma omp critical(tomodem_dem_max_overlap)
             max_ov = std::max(max_ov, my_max);
             // Wall contacts by groups of four (the kernel's), shared out statically.
@@ -697,21 +703,38 @@ void Engine::step() {
 #pragma omp for schedule(static) reduction(max : max_ov_wall)
             for (int gr = 0; gr < groups; ++gr) wall_range(4 * gr, std::min(nw, 4 * gr + 4), max_ov_wall, wst, nullptr);
             // Gather per bead in its fixed contact order (after the implicit
-            // barrier). No barrier of its own: the region's end is one, and
-            // the reductions are complete there (two waits per step, not three).
+            // barrier), into thread 0's sums (a bead reads and writes only its
+            // own entries), then integrate the same share of the free beads.
+            // No barrier of its own: the region's end is one (two waits per
+            // step, not three).
             const int nf = static_cast<int>(free_.size());
-#pragma omp for schedule(static) reduction(max : max_v2, max_d2, max_a2) reduction(min : min_h) nowait
-            for (int f = 0; f < nf; ++f) {
+            const int f0 = static_cast<int>(static_cast<long>(nf) * t / nt), f1 = static_cast<int>(static_cast<long>(nf) * (t + 1) / nt);
+            BeadSum* const total = thread_acc_[0].data();
+            for (int f = f0; f < f1; ++f) {
                 const int i = free_[f];
                 V3 J{0, 0, 0}, P{0, 0, 0}, T{0, 0, 0};
-                for (int a = adj_start_[i]; a < adj_start_[i + 1]; ++a) {
-                    const int k = adj_[a];
-                    const Impulse& o = pair_out_[k >= 0 ? k : -k - 1];
-                    if (o.overlap_rel == -1.0) continue;  // not touching this step
-                    if (k >= 0) {
-                        J = J + o.J, P = P + o.P, T = T + o.Ti;
-                    } else {
-                        J = J - o.J, P = P - o.P, T = T + o.Tj;
+                const int a0 = adj_start_[i], a1 = adj_start_[i + 1];
+                if (a1 > a0) {  // contacts in pair order: the first share's sum, then the later shares' terms
+                    auto pair_of = [](int code) { return code >= 0 ? code : -code - 1; };
+                    // thread u's share is [share_start(u), share_start(u + 1)), as above
+                    auto share_start = [np, nt](int u) { return static_cast<int>(static_cast<long>(np) * u / nt); };
+                    const int k_first = pair_of(adj_[a0]);
+                    int t_first = 0;
+                    while (t_first + 1 < nt && k_first >= share_start(t_first + 1)) ++t_first;
+                    const BeadSum& sum = thread_acc_[t_first][i];
+                    J = sum.J, P = sum.P, T = sum.T;
+                    const int share_end = share_start(t_first + 1);
+                    // The list is in pair order: most beads have no term past the first share.
+                    for (int a = pair_of(adj_[a1 - 1]) < share_end ? a1 : a0; a < a1; ++a) {
+                        const int code = adj_[a], k = pair_of(code);
+                        if (k < share_end) continue;  // in the first share's sum
+                        const Impulse& o = pair_out_[k];
+                        if (o.overlap_rel == -1.0) continue;  // not touching this step
+                        if (code >= 0) {
+                            J = J + o.J, P = P + o.P, T = T + o.Ti;
+                        } else {
+                            J = J - o.J, P = P - o.P, T = T + o.Tj;
+                        }
                     }
                 }
                 for (int a = wadj_start_[i]; a < wadj_start_[i + 1]; ++a) {
@@ -719,7 +742,20 @@ void Engine::step() {
                     if (o.overlap_rel == -1.0) continue;
                     J = J + o.J, P = P + o.P, T = T + o.Ti;
                 }
-                integrate(i, J, P, T, max_a2, max_v2, max_d2, min_h);
+                total[i].J = J, total[i].P = P, total[i].T = T;
+            }
+            dem::StepExtremes ext{dot(g_, g_), 0.0, 0.0, 1e300};  // the initial values above
+            int f = f0;
+            if (vector_kernel_) f += dem::integrate_beads4(bs, free_.data() + f0, f1 - f0, state_.data(), total, disp2_.data(), ext);
+            for (; f < f1; ++f) {
+                const int i = free_[f];
+                integrate(i, total[i].J, total[i].P, total[i].T, ext.a2, ext.v2, ext.d2, ext.min_h);
+            }
+            // Maxima and minimum are exact whatever the order they are folded in.
+#pragma omp critical(tomodem_dem_extremes)
+            {
+                max_a2 = std::max(max_a2, ext.a2), max_v2 = std::max(max_v2, ext.v2);
+                max_d2 = std::max(max_d2, ext.d2), min_h = std::min(min_h, ext.min_h);
             }
         }
     }

@@ -20,7 +20,7 @@ using namespace avx2;
 bool pair_kernel_available() { return __builtin_cpu_supports("avx2"); }
 
 __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s, PairSlot* const* pp, Impulse* const* out,
-                                                         BeadSum* acc, double& max_ov) {
+                                                         BeadSum* acc, bool store, double& max_ov) {
     PairSlot* const p[4] = {pp[0], pp[1], pp[2], pp[3]};
     const BeadState* const bi[4] = {&s.bead[p[0]->i], &s.bead[p[1]->i], &s.bead[p[2]->i], &s.bead[p[3]->i]};
     const BeadState* const bj[4] = {&s.bead[p[0]->j], &s.bead[p[1]->j], &s.bead[p[2]->j], &s.bead[p[3]->j]};
@@ -53,7 +53,7 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     if (bits(none) == 0xFu) {  // no lane touches: nothing more to compute
         for (int l = 0; l < 4; ++l) {
             p[l]->xi = {0, 0, 0}, p[l]->j_prev = {0, 0, 0};
-            if (!acc) out[l]->overlap_rel = -1.0;
+            if (store || !acc) out[l]->overlap_rel = -1.0;
         }
         return 0;
     }
@@ -131,7 +131,8 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
             _mm256_store_pd(b.P.data(), _mm256_sub_pd(_mm256_load_pd(b.P.data()), P4[l]));
             _mm256_store_pd(b.T.data(), _mm256_add_pd(_mm256_load_pd(b.T.data()), Tj4[l]));
         }
-    } else {
+    }
+    if (store || scalar_bits || !acc) {
         for (int l = 0; l < 4; ++l) {
             Impulse& o = *out[l];
             _mm256_store_pd(o.J.data(), J4[l]), _mm256_store_pd(o.P.data(), P4[l]);
@@ -151,7 +152,9 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
 #else
 
 bool pair_kernel_available() { return false; }
-unsigned pair_impulses4(const PairKernelState&, PairSlot* const*, Impulse* const*, BeadSum*, double&) { return kScalarLanes; }
+unsigned pair_impulses4(const PairKernelState&, PairSlot* const*, Impulse* const*, BeadSum*, bool, double&) {
+    return kScalarLanes;
+}
 
 #endif
 

@@ -31,14 +31,15 @@ bool pair_kernel_available();
 //   scalar   (bit l of the high nibble)  this lane was left untouched: run the
 //                                        scalar code for it.
 // A lane with neither bit set does not touch this step; its history is cleared.
-// With no scalar lane, the kernel finishes the four lanes in order: with acc,
-// it adds each touching lane's impulses to its two beads' sums there (as the
-// engine's one-thread path does); without, it stores them in *out[l], with
-// overlap_rel -1 for a lane that does not touch; and it raises max_ov to the
-// touching lanes' overlap_rel. With a scalar lane it stores every lane's
-// impulses in *out[l] (overlap_rel -1 where not touching) and leaves acc and
-// max_ov to the caller.
+// With no scalar lane, the kernel finishes the four lanes in order: with
+// acc, it adds each touching lane's impulses to its two beads' sums there
+// (as the engine's add_pair); with store (or without acc), it stores them in
+// *out[l], overlap_rel -1 for a lane that does not touch; and it raises
+// max_ov to the touching lanes' overlap_rel. With a scalar lane it stores
+// every lane's impulses in *out[l] (overlap_rel -1 where not touching) and
+// leaves acc and max_ov to the caller.
 inline constexpr unsigned kScalarLanes = 0xF0u;
-unsigned pair_impulses4(const PairKernelState& s, PairSlot* const* p, Impulse* const* out, BeadSum* acc, double& max_ov);
+unsigned pair_impulses4(const PairKernelState& s, PairSlot* const* p, Impulse* const* out, BeadSum* acc, bool store,
+                        double& max_ov);
 
 }  // namespace tomodem::dem
