@@ -1,8 +1,10 @@
-// The DEM time loop (docs/dem.md): neighbour list with a skin, per-contact
-// impulses computed in parallel into per-contact slots, then gathered per bead
-// in a fixed order, so results do not depend on the thread count; on one
-// thread the impulses are scattered as computed, in the same order (docs/dem.md,
-// "Performance").
+// The DEM time loop (docs/dem.md): neighbour list with a skin; each contact's
+// impulses added into its beads' sums in pair order as they are computed,
+// four contacts and four beads at a time in the AVX2 kernels (same bits as
+// the scalar code). Threads sum their shares of the pair list apart and a bead
+// whose contacts span shares continues the first share's sum with the later
+// shares' stored impulses, in the same order, so results do not depend on the
+// thread count (docs/dem.md, "Performance").
 #include <omp.h>
 
 #include <algorithm>

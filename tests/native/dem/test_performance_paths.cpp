@@ -48,16 +48,21 @@ Scene discharging_pack() {
     return s;
 }
 
+// With 3 threads a bead's contacts can span three shares of the pair list.
 TEST(FastPaths, ScatterAndGatherGiveTheSameBitsOnADischargingPack) {
     const Scene s = discharging_pack();
-    SimulationOptions one, two;
+    SimulationOptions one;
     one.threads = 1;
-    two.threads = 2;
-    two.parallel_min_contacts = 0;  // force the stored-and-gathered path
-    two.tune_threads = false;
-    const SimulationResult a = simulate(s, one, {}), b = simulate(s, two, {});
+    const SimulationResult a = simulate(s, one, {});
     ASSERT_GT(a.discharged_ids.size(), 0u);  // the case of interest: beads leave
-    expect_same_bits(a, b);
+    for (const int threads : {2, 3}) {
+        SimulationOptions team;
+        team.threads = threads;
+        team.parallel_min_contacts = 0;  // force the threaded path
+        team.tune_threads = false;
+        SCOPED_TRACE("threads " + std::to_string(threads));
+        expect_same_bits(a, simulate(s, team, {}));
+    }
 }
 
 // The AVX2 pair kernel transcribes the scalar contact code operation by
