@@ -86,10 +86,19 @@ TOMODEM_AVX2 void store_quads(double* const (&q)[4], const R3& v, R fourth) {
     transpose(a, b, c, d);
     _mm256_store_pd(q[0], a), _mm256_store_pd(q[1], b), _mm256_store_pd(q[2], c), _mm256_store_pd(q[3], d);
 }
-// Field `member` (a quad) of the records rec[0..3].
+// Quad field `member` (a V3 and the double after it) of the records
+// rec[0..3]: the vector and the fourth field, lane by lane.
 template <class T, class M>
-TOMODEM_AVX2 void quad_ptrs(T* const (&rec)[4], M member, const double* (&q)[4]) {
-    for (int l = 0; l < 4; ++l) q[l] = (rec[l]->*member).data();
+TOMODEM_AVX2 R3 load_field(T* const (&rec)[4], M member, R& fourth) {
+    const double* const q[4] = {(rec[0]->*member).data(), (rec[1]->*member).data(), (rec[2]->*member).data(),
+                                (rec[3]->*member).data()};
+    return load_quads(q, fourth);
+}
+template <class T, class M>
+TOMODEM_AVX2 void store_field(T* const (&rec)[4], M member, const R3& v, R fourth) {
+    double* const q[4] = {(rec[0]->*member).data(), (rec[1]->*member).data(), (rec[2]->*member).data(),
+                          (rec[3]->*member).data()};
+    store_quads(q, v, fourth);
 }
 
 // engine.cpp's tangential_force() with tau = dt, lane by lane (Cundall-Strack:

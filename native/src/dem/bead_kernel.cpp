@@ -27,24 +27,15 @@ __attribute__((target("avx2"))) int integrate_beads4(const BeadKernelState& s, c
                                  &state[free_beads[f + 3]]};
         const BeadSum* const a[4] = {&acc[free_beads[f]], &acc[free_beads[f + 1]], &acc[free_beads[f + 2]],
                                      &acc[free_beads[f + 3]]};
-        const double* q[4];
         R r, inv_m_dt, fixed, im, inv_I, scratch;
-        quad_ptrs(b, &BeadState::x, q);
-        R3 x = load_quads(q, r);
-        quad_ptrs(b, &BeadState::v, q);
-        R3 v = load_quads(q, inv_m_dt);
-        quad_ptrs(b, &BeadState::w, q);
-        R3 w = load_quads(q, fixed);
-        quad_ptrs(b, &BeadState::jtot, q);
-        load_quads(q, im);
-        quad_ptrs(b, &BeadState::x0, q);
-        const R3 x0 = load_quads(q, inv_I);
-        quad_ptrs(a, &BeadSum::J, q);
-        const R3 J = load_quads(q, scratch);
-        quad_ptrs(a, &BeadSum::P, q);
-        const R3 P = load_quads(q, scratch);
-        quad_ptrs(a, &BeadSum::T, q);
-        const R3 T = load_quads(q, scratch);
+        R3 x = load_field(b, &BeadState::x, r);
+        R3 v = load_field(b, &BeadState::v, inv_m_dt);
+        R3 w = load_field(b, &BeadState::w, fixed);
+        load_field(b, &BeadState::jtot, im);
+        const R3 x0 = load_field(b, &BeadState::x0, inv_I);
+        const R3 J = load_field(a, &BeadSum::J, scratch);
+        const R3 P = load_field(a, &BeadSum::P, scratch);
+        const R3 T = load_field(a, &BeadSum::T, scratch);
 
         const R3 accel = g + inv_m_dt * J;
         max_a2 = max_std(max_a2, dot(accel, accel));
@@ -56,16 +47,10 @@ __attribute__((target("avx2"))) int integrate_beads4(const BeadKernelState& s, c
         const R d2 = dot(moved, moved);
         max_d2 = max_std(max_d2, d2);
         min_h = min_std(min_h, dot(x - hc, nb));
-
-        double* o[4];
-        for (int l = 0; l < 4; ++l) o[l] = b[l]->x.data();
-        store_quads(o, x, r);
-        for (int l = 0; l < 4; ++l) o[l] = b[l]->v.data();
-        store_quads(o, v, inv_m_dt);
-        for (int l = 0; l < 4; ++l) o[l] = b[l]->w.data();
-        store_quads(o, w, fixed);
-        for (int l = 0; l < 4; ++l) o[l] = b[l]->jtot.data();
-        store_quads(o, J, im);
+        store_field(b, &BeadState::x, x, r);
+        store_field(b, &BeadState::v, v, inv_m_dt);
+        store_field(b, &BeadState::w, w, fixed);
+        store_field(b, &BeadState::jtot, J, im);
         double d2l[4];
         _mm256_storeu_pd(d2l, d2.v);
         for (int l = 0; l < 4; ++l) disp2[free_beads[f + l]] = d2l[l];

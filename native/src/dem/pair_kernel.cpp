@@ -24,17 +24,13 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     PairSlot* const p[4] = {pp[0], pp[1], pp[2], pp[3]};
     const BeadState* const bi[4] = {&s.bead[p[0]->i], &s.bead[p[1]->i], &s.bead[p[2]->i], &s.bead[p[3]->i]};
     const BeadState* const bj[4] = {&s.bead[p[0]->j], &s.bead[p[1]->j], &s.bead[p[2]->j], &s.bead[p[3]->j]};
-    const double* q[4];
     const double dt = s.dt;
     const R zero = bc(0.0);
     const R3 zero3{zero, zero, zero};
     R ri, rj, rsum;
-    quad_ptrs(bi, &BeadState::x, q);
-    const R3 xi_ = load_quads(q, ri);
-    quad_ptrs(bj, &BeadState::x, q);
-    const R3 d = xi_ - load_quads(q, rj);
-    quad_ptrs(p, &PairSlot::xi, q);
-    const R3 xi0 = load_quads(q, rsum);
+    const R3 xi_ = load_field(bi, &BeadState::x, ri);
+    const R3 d = xi_ - load_field(bj, &BeadState::x, rj);
+    const R3 xi0 = load_field(p, &PairSlot::xi, rsum);
     const R d2 = dot(d, d);
     const R reach = rsum + bc(s.reach);
     const Mask far = d2 > reach * reach;
@@ -42,10 +38,8 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     const R3 n = inv_dist * d;
     const R ov = rsum - dist;
     R inv_m_dt_i, inv_m_dt_j;
-    quad_ptrs(bi, &BeadState::v, q);
-    const R3 vi = load_quads(q, inv_m_dt_i);
-    quad_ptrs(bj, &BeadState::v, q);
-    const R3 vrel = vi - load_quads(q, inv_m_dt_j);
+    const R3 vi = load_field(bi, &BeadState::v, inv_m_dt_i);
+    const R3 vrel = vi - load_field(bj, &BeadState::v, inv_m_dt_j);
     const R vn = dot(vrel, n);
     const R vv = dot(vrel, vrel);
     const Mask apart = (ov < zero) & (ov - vn * bc(dt) + bc(0.5 * dt * dt) * (bc(2.0 * s.acc_bound) + vv * inv_dist) < zero);
@@ -59,16 +53,11 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     }
 
     R meff, fixed_i, fixed_j, pad;
-    quad_ptrs(p, &PairSlot::j_prev, q);
-    const R3 jprev = load_quads(q, meff);
-    quad_ptrs(bi, &BeadState::w, q);
-    const R3 wi = load_quads(q, fixed_i);
-    quad_ptrs(bj, &BeadState::w, q);
-    const R3 wj = load_quads(q, fixed_j);
-    quad_ptrs(bi, &BeadState::jtot, q);
-    const R3 jtot_i = load_quads(q, pad);
-    quad_ptrs(bj, &BeadState::jtot, q);
-    const R3 jtot_j = load_quads(q, pad);
+    const R3 jprev = load_field(p, &PairSlot::j_prev, meff);
+    const R3 wi = load_field(bi, &BeadState::w, fixed_i);
+    const R3 wj = load_field(bj, &BeadState::w, fixed_j);
+    const R3 jtot_i = load_field(bi, &BeadState::jtot, pad);
+    const R3 jtot_j = load_field(bj, &BeadState::jtot, pad);
     const R3 g = bc3(s.g);
     const Mask fi = fixed_i > zero, fj = fixed_j > zero;
     const R3 ai = select(fi, zero3, g + inv_m_dt_i * (jtot_i - jprev));
@@ -105,11 +94,8 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     // do not touch are cleared; the others (handed to the scalar code) keep theirs.
     const unsigned none_bits = bits(none), common_bits = bits(common) & ~none_bits;
     const Mask take = {_mm256_andnot_pd(none.m, common.m)};
-    double* w[4];
-    for (int l = 0; l < 4; ++l) w[l] = p[l]->xi.data();
-    store_quads(w, select(take, xi, select(none, zero3, xi0)), rsum);
-    for (int l = 0; l < 4; ++l) w[l] = p[l]->j_prev.data();
-    store_quads(w, select(take, Jv, select(none, zero3, jprev)), meff);
+    store_field(p, &PairSlot::xi, select(take, xi, select(none, zero3, xi0)), rsum);
+    store_field(p, &PairSlot::j_prev, select(take, Jv, select(none, zero3, jprev)), meff);
     const unsigned scalar_bits = ~(none_bits | common_bits) & 0xFu;
     __m256d J4[4] = {Jv.x.v, Jv.y.v, Jv.z.v, select(take, ovr, bc(-1.0)).v};
     __m256d P4[4] = {Pv.x.v, Pv.y.v, Pv.z.v, zero.v};

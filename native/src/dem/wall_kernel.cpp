@@ -43,12 +43,9 @@ __attribute__((target("avx2"))) unsigned wall_impulses4(const WallKernelState& s
     const double dt = s.dt;
     const R zero = bc(0.0);
     const R3 zero3{zero, zero, zero};
-    const double* q[4];
     R r, inv_m_dt, unused;
-    quad_ptrs(b, &BeadState::x, q);
-    const R3 x = load_quads(q, r);
-    quad_ptrs(b, &BeadState::v, q);
-    const R3 v = load_quads(q, inv_m_dt);
+    const R3 x = load_field(b, &BeadState::x, r);
+    const R3 v = load_field(b, &BeadState::v, inv_m_dt);
     const Mask is_cyl = lane_is(p, kCylinder), is_bottom = lane_is(p, kBottom), is_shutter = lane_is(p, kShutter);
 
     // Walls::contact. Cylinder lanes: its cylinder case, and the same at the
@@ -73,12 +70,9 @@ __attribute__((target("avx2"))) unsigned wall_impulses4(const WallKernelState& s
     const R curve = select(is_cyl, (bc(1.0) / rho_c) * dot(vt, vt), zero);
 
     R3 jtot, xi0, jprev;
-    quad_ptrs(b, &BeadState::jtot, q);
-    jtot = load_quads(q, unused);
-    quad_ptrs(p, &WallSlot::xi, q);
-    xi0 = load_quads(q, unused);
-    quad_ptrs(p, &WallSlot::j_prev, q);
-    jprev = load_quads(q, unused);
+    jtot = load_field(b, &BeadState::jtot, unused);
+    xi0 = load_field(p, &WallSlot::xi, unused);
+    jprev = load_field(p, &WallSlot::j_prev, unused);
     const R3 ai = bc3(s.g) + inv_m_dt * (jtot - jprev);
 
     // NormalPropagator::step, in contact over the whole step.
@@ -97,8 +91,7 @@ __attribute__((target("avx2"))) unsigned wall_impulses4(const WallKernelState& s
     R3 ft = zero3, xi = xi0;  // without friction the spring stays as it is
     if (s.mu > 0.0) {
         R fixed;
-        quad_ptrs(b, &BeadState::w, q);
-        const R3 w = load_quads(q, fixed);
+        const R3 w = load_field(b, &BeadState::w, fixed);
         const R3 u = v - cross(r * w, n);
         ft = tangential_force({dt, s.inv_dt, s.mu, s.kt_per_m, s.gt_per_m}, xi, n, u, meff, Jn);
     }
@@ -108,11 +101,8 @@ __attribute__((target("avx2"))) unsigned wall_impulses4(const WallKernelState& s
     const R ovr = overlap / r;
 
     // Touching lanes take the new history; scalar lanes keep theirs.
-    double* o[4];
-    for (int l = 0; l < 4; ++l) o[l] = p[l]->xi.data();
-    store_quads(o, select(common, xi, xi0), zero);
-    for (int l = 0; l < 4; ++l) o[l] = p[l]->j_prev.data();
-    store_quads(o, select(common, Jv, jprev), zero);
+    store_field(p, &WallSlot::xi, select(common, xi, xi0), zero);
+    store_field(p, &WallSlot::j_prev, select(common, Jv, jprev), zero);
     __m256d J4[4] = {Jv.x.v, Jv.y.v, Jv.z.v, select(common, ovr, bc(-1.0)).v};
     __m256d P4[4] = {Pv.x.v, Pv.y.v, Pv.z.v, zero.v};
     __m256d T4[4] = {Ti.x.v, Ti.y.v, Ti.z.v, zero.v};
