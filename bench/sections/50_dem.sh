@@ -14,6 +14,7 @@ T="$BUILD/bin/tomodem"
 # instead of spinning (on a shared machine a spinning waiter takes a core
 # from the thread it waits for)
 export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
+export GOMP_SPINCOUNT="${GOMP_SPINCOUNT:-2000}"  # after a short spin, as the front door
 echo "## DEM (\`tomodem simulate\` vs LIGGGHTS 3.8)"
 echo
 load_note
