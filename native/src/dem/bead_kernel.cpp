@@ -13,8 +13,6 @@ namespace tomodem::dem {
 
 using namespace avx2;
 
-bool bead_kernel_available() { return __builtin_cpu_supports("avx2"); }
-
 __attribute__((target("avx2"))) int integrate_beads4(const BeadKernelState& s, const int* free_beads, int n,
                                                      BeadState* state, const BeadSum* acc, double* disp2,
                                                      StepExtremes& ext) {
@@ -69,7 +67,6 @@ __attribute__((target("avx2"))) int integrate_beads4(const BeadKernelState& s, c
 
 #else
 
-bool bead_kernel_available() { return false; }
 int integrate_beads4(const BeadKernelState&, const int*, int, BeadState*, const BeadSum*, double*, StepExtremes&) { return 0; }
 
 #endif

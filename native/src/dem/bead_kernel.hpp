@@ -20,12 +20,10 @@ struct StepExtremes {
     double a2, v2, d2, min_h;
 };
 
-// True when this CPU runs the AVX2 kernels.
-bool bead_kernel_available();
-
 // Integrates beads free_beads[0 .. n4-1], n4 the largest multiple of 4 not
 // above n: state moved by acc, disp2[i] set to the squared displacement
-// since the rebuild, ext raised. Returns n4 (0 without AVX2).
+// since the rebuild, ext raised. Returns n4 (0 without AVX2; the engine calls
+// it only where pair_kernel_available()).
 int integrate_beads4(const BeadKernelState& s, const int* free_beads, int n, BeadState* state, const BeadSum* acc,
                      double* disp2, StepExtremes& ext);
 

@@ -152,7 +152,7 @@ public:
         const std::size_t n = scene.beads.size();
         state_.resize(n);
         disp2_.assign(n, 0.0);
-        r_.resize(n), inv_m_.resize(n), mass_.resize(n), inv_I_.resize(n);
+        mass_.resize(n);
         fixed_.assign(n, 0), alive_.assign(n, 1);
         double rsum = 0.0;
         for (std::size_t i = 0; i < n; ++i) {
@@ -160,24 +160,21 @@ public:
             state_[i].x = 1e-6 * b.centre_um;
             state_[i].v = 1e-6 * b.velocity_um_s;
             state_[i].w = b.angular_velocity_rad_s;
-            r_[i] = 1e-6 * b.radius_um;
-            state_[i].r = r_[i];
-            mass_[i] = m.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r_[i] * r_[i] * r_[i];
-            inv_m_[i] = 1.0 / mass_[i];
-            inv_I_[i] = 1.0 / (0.4 * mass_[i] * r_[i] * r_[i]);
-            state_[i].inv_m = inv_m_[i], state_[i].inv_I = inv_I_[i];
-            rsum += r_[i];
+            const double r = state_[i].r = 1e-6 * b.radius_um;
+            mass_[i] = m.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+            state_[i].inv_m = 1.0 / mass_[i];
+            state_[i].inv_I = 1.0 / (0.4 * mass_[i] * r * r);
+            rsum += r;
         }
         inv_dt_ = 1.0 / dt_;
-        inv_m_dt_.resize(n);
-        for (std::size_t i = 0; i < n; ++i) state_[i].inv_m_dt = inv_m_dt_[i] = inv_m_[i] / dt_;
+        for (std::size_t i = 0; i < n; ++i) state_[i].inv_m_dt = state_[i].inv_m / dt_;
         skin_ = opt.skin_rel * (n ? rsum / n : 1e-4);
         mu_ = m.friction;
         w0sq_ = prop_.w0_squared();
         const ContactCoefficients c = contact_coefficients(m, 1.0);
         kt_per_m_ = c.k_t, gt_per_m_ = c.gamma_t;
         threads_ = opt.threads > 0 ? opt.threads : omp_get_max_threads();
-        vector_kernel_ = opt.vector_kernel && dem::pair_kernel_available() && dem::bead_kernel_available();
+        vector_kernel_ = opt.vector_kernel && dem::pair_kernel_available();
         thread_cand_.resize(static_cast<std::size_t>(std::max(1, threads_)));
         thread_acc_.resize(thread_cand_.size());
         tuner_ = dem::ThreadTuner(threads_ > 1 && opt.tune_threads);
@@ -215,16 +212,15 @@ private:
     V3 g_;
     double skin_, mu_, w0sq_, kt_per_m_, gt_per_m_;
     int threads_;
-    bool vector_kernel_ = false;  // pairs and beads four at a time (dem/pair_kernel.hpp, bead_kernel.hpp), same bits
+    bool vector_kernel_ = false;  // pairs, walls and beads four at a time (dem/*_kernel.hpp), same bits
     dem::ThreadTuner tuner_{false};
     bool step_on_team_ = false;  // this step runs on the thread team (the tuner's choice, or forced)
     bool shutter_ = true;
 
     // Position, velocity, spin, the last step's total contact impulse, and
-    // the copies the pair kernel reads beside them (dem/contact_slots.hpp).
+    // the bead's constants beside them (dem/contact_slots.hpp).
     std::vector<dem::BeadState> state_;
-    std::vector<double> r_, inv_m_, mass_, inv_I_;
-    std::vector<double> inv_m_dt_;  // inv_m_ / dt
+    std::vector<double> mass_;
     double inv_dt_;
     std::vector<char> fixed_, alive_;
 
@@ -260,7 +256,7 @@ void Engine::set_phase(const Phase& p) {
         if (!alive_[i]) continue;
         const bool fix = shutter_ && walls_.height(state_[i].x) < 0.0;
         if (fix && !fixed_[i]) {
-            removed_energy_ += 0.5 * mass_[i] * dot(state_[i].v, state_[i].v) + 0.5 / inv_I_[i] * dot(state_[i].w, state_[i].w);
+            removed_energy_ += 0.5 * mass_[i] * dot(state_[i].v, state_[i].v) + 0.5 / state_[i].inv_I * dot(state_[i].w, state_[i].w);
             state_[i].v = {0, 0, 0}, state_[i].w = {0, 0, 0}, state_[i].jtot = {0, 0, 0};
         }
         fixed_[i] = fix;
@@ -279,7 +275,7 @@ void Engine::rebuild() {
     for (int i = 0; i < n; ++i) {
         if (!alive_[i]) continue;
         live.push_back(i);
-        rmax = std::max(rmax, r_[i]);
+        rmax = std::max(rmax, state_[i].r);
         for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], state_[i].x[d]), hi[d] = std::max(hi[d], state_[i].x[d]);
     }
     std::vector<PairSlot>& np = new_pairs_;
@@ -314,7 +310,7 @@ void Engine::rebuild() {
                         for (int j = head[(c * dim[1] + b) * dim[0] + a]; j >= 0; j = next[j]) {
                             if (j <= i || (fixed_[i] && fixed_[j])) continue;
                             const V3 d = state_[i].x - state_[j].x;
-                            const double reach = r_[i] + r_[j] + skin_;
+                            const double reach = state_[i].r + state_[j].r + skin_;
                             if (dot(d, d) < reach * reach) {
                                 PairSlot ps;
                                 ps.i = i, ps.j = j;
@@ -342,7 +338,7 @@ void Engine::rebuild() {
         if (fixed_[i]) continue;
         for (int wall = 0; wall < dem::kWallCount; ++wall) {
             if (wall == dem::kShutter && !shutter_) continue;
-            if (walls_.contact(wall, state_[i].x, r_[i]).overlap > -skin_) {
+            if (walls_.contact(wall, state_[i].x, state_[i].r).overlap > -skin_) {
                 WallSlot ws;
                 ws.i = i, ws.wall = wall;
                 nw.push_back(ws);
@@ -384,9 +380,9 @@ void Engine::rebuild() {
     }
     active_count_ = static_cast<std::int64_t>(free_.size());
     for (PairSlot& p : pairs_) {
-        p.rsum = r_[p.i] + r_[p.j];
-        p.inv_rmin = 1.0 / std::min(r_[p.i], r_[p.j]);
-        p.meff = 1.0 / ((fixed_[p.i] ? 0.0 : inv_m_[p.i]) + (fixed_[p.j] ? 0.0 : inv_m_[p.j]));
+        p.rsum = state_[p.i].r + state_[p.j].r;
+        p.inv_rmin = 1.0 / std::min(state_[p.i].r, state_[p.j].r);
+        p.meff = 1.0 / ((fixed_[p.i] ? 0.0 : state_[p.i].inv_m) + (fixed_[p.j] ? 0.0 : state_[p.j].inv_m));
     }
     need_rebuild_ = false;
 }
@@ -442,8 +438,8 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
     // External acceleration of each bead: gravity and the bead's other
     // contacts, at their previous step's mean force. With it a pack at
     // rest is an exact fixed point (each contact balances the rest).
-    const V3 ai = fixed_[i] ? V3{0, 0, 0} : g_ + inv_m_dt_[i] * (state_[i].jtot - p.j_prev);
-    const V3 aj = fixed_[j] ? V3{0, 0, 0} : g_ + inv_m_dt_[j] * (state_[j].jtot + p.j_prev);
+    const V3 ai = fixed_[i] ? V3{0, 0, 0} : g_ + state_[i].inv_m_dt * (state_[i].jtot - p.j_prev);
+    const V3 aj = fixed_[j] ? V3{0, 0, 0} : g_ + state_[j].inv_m_dt * (state_[j].jtot + p.j_prev);
     const V3 arel = ai - aj;
     // The pair's separation also curves by its tangential motion
     // (|v_t|^2 / distance), which keeps the free-flight part second order.
@@ -461,14 +457,14 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
     const V3 nm = (1.0 / norm(dm)) * dm;
     V3 ft{0, 0, 0};
     if (mu_ > 0.0) {
-        const V3 u = vrel - cross(r_[i] * state_[i].w + r_[j] * state_[j].w, n);
+        const V3 u = vrel - cross(state_[i].r * state_[i].w + state_[j].r * state_[j].w, n);
         ft = tangential_force(p.xi, n, u, s.time_in_contact, Jn * inv_dt_, 2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
     }
     const V3 nxf = cross(n, ft);
     out.J = Jn * nm + dt * ft;
     out.P = Pn * nm + 0.5 * dt * dt * ft;
-    out.Ti = (-r_[i] * dt) * nxf;
-    out.Tj = (-r_[j] * dt) * nxf;
+    out.Ti = (-state_[i].r * dt) * nxf;
+    out.Tj = (-state_[j].r * dt) * nxf;
     p.j_prev = out.J;
     out.overlap_rel = ov * p.inv_rmin;
     max_ov = std::max(max_ov, out.overlap_rel);
@@ -479,14 +475,14 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
 [[gnu::always_inline]] inline bool Engine::wall_impulse(WallSlot& p, Impulse& out, double& max_ov) const {
     const double dt = dt_;
     const int i = p.i;
-    const dem::WallContact c = walls_.contact(p.wall, state_[i].x, r_[i]);
+    const dem::WallContact c = walls_.contact(p.wall, state_[i].x, state_[i].r);
     const V3& n = c.normal;
     double curve = 0.0;
     if (c.curvature != 0.0) {
         const V3 vt = state_[i].v - dot(state_[i].v, n) * n - dot(state_[i].v, c.along) * c.along;
         curve = c.curvature * dot(vt, vt);
     }
-    const V3 ai = g_ + inv_m_dt_[i] * (state_[i].jtot - p.j_prev);
+    const V3 ai = g_ + state_[i].inv_m_dt * (state_[i].jtot - p.j_prev);
     const dem::NormalStep s = prop_.step(c.overlap, -dot(state_[i].v, n), -dot(ai, n) + curve);
     if (s.time_in_contact <= 0.0) {
         p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
@@ -494,18 +490,18 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
     }
     const double meff = mass_[i];
     const double Jn = meff * s.j_per_m, Pn = meff * s.p_per_m;
-    const V3 nm = c.curvature != 0.0 ? walls_.contact(p.wall, state_[i].x + (0.5 * dt) * state_[i].v, r_[i]).normal : n;
+    const V3 nm = c.curvature != 0.0 ? walls_.contact(p.wall, state_[i].x + (0.5 * dt) * state_[i].v, state_[i].r).normal : n;
     V3 ft{0, 0, 0};
     if (mu_ > 0.0) {
-        const V3 u = state_[i].v - cross(r_[i] * state_[i].w, n);
+        const V3 u = state_[i].v - cross(state_[i].r * state_[i].w, n);
         ft = tangential_force(p.xi, n, u, s.time_in_contact, Jn * inv_dt_, 2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
     }
     out.J = Jn * nm + dt * ft;
     out.P = Pn * nm + 0.5 * dt * dt * ft;
-    out.Ti = (-r_[i] * dt) * cross(n, ft);
+    out.Ti = (-state_[i].r * dt) * cross(n, ft);
     out.Tj = {0, 0, 0};
     p.j_prev = out.J;
-    out.overlap_rel = c.overlap / r_[i];
+    out.overlap_rel = c.overlap / state_[i].r;
     max_ov = std::max(max_ov, out.overlap_rel);
     return true;
 }
@@ -526,6 +522,12 @@ inline void add_pair(BeadSum* acc, const PairSlot& p, const Impulse& o) {
     BeadSum &a = acc[p.i], &b = acc[p.j];
     quad(a.J) += quad(o.J), quad(a.P) += quad(o.P), quad(a.T) += quad(o.Ti);
     quad(b.J) -= quad(o.J), quad(b.P) -= quad(o.P), quad(b.T) += quad(o.Tj);
+}
+
+// A wall contact's impulses added to its bead's sums.
+inline void add_wall(BeadSum* acc, const WallSlot& p, const Impulse& o) {
+    BeadSum& a = acc[p.i];
+    quad(a.J) += quad(o.J), quad(a.P) += quad(o.P), quad(a.T) += quad(o.Ti);
 }
 
 }  // namespace
@@ -598,10 +600,7 @@ void Engine::wall_range(int k0, int k1, double& max_ov, const dem::WallKernelSta
     auto scalar = [&](int k) {
         Impulse& out = acc ? o : wall_out_[k];
         if (wall_impulse(wall_pairs_[k], out, max_ov)) {
-            if (acc) {
-                BeadSum& a = acc[wall_pairs_[k].i];
-                quad(a.J) += quad(out.J), quad(a.P) += quad(out.P), quad(a.T) += quad(out.Ti);
-            }
+            if (acc) add_wall(acc, wall_pairs_[k], out);
         } else if (!acc) {
             out.overlap_rel = -1.0;
         }
@@ -622,10 +621,7 @@ void Engine::wall_range(int k0, int k1, double& max_ov, const dem::WallKernelSta
                     scalar(k + l);
                 } else {
                     max_ov = std::max(max_ov, out[l]->overlap_rel);
-                    if (acc) {
-                        BeadSum& a = acc[lanes[l]->i];
-                        quad(a.J) += quad(out[l]->J), quad(a.P) += quad(out[l]->P), quad(a.T) += quad(out[l]->Ti);
-                    }
+                    if (acc) add_wall(acc, *lanes[l], *out[l]);
                 }
             }
         }
@@ -649,13 +645,13 @@ void Engine::step() {
     // must be the reduction's private copies.
     auto integrate = [this, dt, &gdt, &gdt2](int i, const V3& J, const V3& P, const V3& T, double& max_a2, double& max_v2,
                                              double& max_d2, double& min_h) {
-        const double im = inv_m_[i];
+        const double im = state_[i].inv_m;
         state_[i].jtot = J;
-        const V3 acc = g_ + inv_m_dt_[i] * J;
+        const V3 acc = g_ + state_[i].inv_m_dt * J;
         max_a2 = std::max(max_a2, dot(acc, acc));
         state_[i].x = state_[i].x + dt * state_[i].v + gdt2 + im * P;
         state_[i].v = state_[i].v + gdt + im * J;
-        state_[i].w = state_[i].w + inv_I_[i] * T;
+        state_[i].w = state_[i].w + state_[i].inv_I * T;
         max_v2 = std::max(max_v2, dot(state_[i].v, state_[i].v));
         const V3 moved = state_[i].x - state_[i].x0;
         disp2_[i] = dot(moved, moved);
@@ -685,6 +681,7 @@ void Engine::step() {
     } else {
         const dem::PairKernelState st = kernel_state();
         const dem::WallKernelState wst = wall_kernel_state();
+        const dem::StepExtremes ext0{max_a2, max_v2, max_d2, min_h};  // each thread's fold starts here
 #pragma omp parallel num_threads(threads_)
         {
             // Each thread a contiguous share of the pairs, as schedule(static).
@@ -746,7 +743,7 @@ void Engine::step() {
                 }
                 total[i].J = J, total[i].P = P, total[i].T = T;
             }
-            dem::StepExtremes ext{dot(g_, g_), 0.0, 0.0, 1e300};  // the initial values above
+            dem::StepExtremes ext = ext0;
             int f = f0;
             if (vector_kernel_) f += dem::integrate_beads4(bs, free_.data() + f0, f1 - f0, state_.data(), total, disp2_.data(), ext);
             for (; f < f1; ++f) {
@@ -790,14 +787,14 @@ void Engine::step() {
 double Engine::max_overlap_rel(bool include_fixed_pairs) const {
     double best = 0.0;
     for (const PairSlot& p : pairs_) {
-        const double ov = r_[p.i] + r_[p.j] - norm(state_[p.i].x - state_[p.j].x);
-        best = std::max(best, ov / std::min(r_[p.i], r_[p.j]));
+        const double ov = state_[p.i].r + state_[p.j].r - norm(state_[p.i].x - state_[p.j].x);
+        best = std::max(best, ov / std::min(state_[p.i].r, state_[p.j].r));
     }
     for (int i = 0; i < static_cast<int>(state_.size()); ++i) {
         if (!alive_[i] || (fixed_[i] && !include_fixed_pairs)) continue;
         for (int wall = 0; wall < dem::kWallCount; ++wall) {
             if (wall == dem::kShutter && !shutter_) continue;
-            best = std::max(best, walls_.contact(wall, state_[i].x, r_[i]).overlap / r_[i]);
+            best = std::max(best, walls_.contact(wall, state_[i].x, state_[i].r).overlap / state_[i].r);
         }
     }
     return best;
@@ -809,17 +806,17 @@ EnergySample Engine::energies() const {
         if (!alive_[i]) continue;
         e.potential_J -= mass_[i] * dot(g_, state_[i].x);
         if (fixed_[i]) continue;
-        e.kinetic_J += 0.5 * mass_[i] * dot(state_[i].v, state_[i].v) + 0.5 / inv_I_[i] * dot(state_[i].w, state_[i].w);
+        e.kinetic_J += 0.5 * mass_[i] * dot(state_[i].v, state_[i].v) + 0.5 / state_[i].inv_I * dot(state_[i].w, state_[i].w);
     }
     for (const PairSlot& p : pairs_) {
         if (fixed_[p.i] && fixed_[p.j]) continue;  // immobilised together: no spring between them acts
-        const double ov = r_[p.i] + r_[p.j] - norm(state_[p.i].x - state_[p.j].x);
+        const double ov = state_[p.i].r + state_[p.j].r - norm(state_[p.i].x - state_[p.j].x);
         if (ov <= 0.0) continue;
-        const double meff = 1.0 / ((fixed_[p.i] ? 0.0 : inv_m_[p.i]) + (fixed_[p.j] ? 0.0 : inv_m_[p.j]));
+        const double meff = 1.0 / ((fixed_[p.i] ? 0.0 : state_[p.i].inv_m) + (fixed_[p.j] ? 0.0 : state_[p.j].inv_m));
         e.elastic_J += 0.5 * meff * (w0sq_ * ov * ov + 2.0 / 7.0 * kt_per_m_ * dot(p.xi, p.xi));
     }
     for (const WallSlot& p : wall_pairs_) {
-        const double ov = walls_.contact(p.wall, state_[p.i].x, r_[p.i]).overlap;
+        const double ov = walls_.contact(p.wall, state_[p.i].x, state_[p.i].r).overlap;
         if (ov <= 0.0) continue;
         e.elastic_J += 0.5 * mass_[p.i] * (w0sq_ * ov * ov + 2.0 / 7.0 * kt_per_m_ * dot(p.xi, p.xi));
     }
@@ -914,7 +911,7 @@ SimulationResult Engine::run(const Progress& progress) {
             // Beads whose centre fell below the shutter level have left.
             for (std::size_t i = 0; step_min_height_ < -walls_.hole_depth() && i < state_.size(); ++i) {
                 if (alive_[i] && !fixed_[i] && walls_.height(state_[i].x) < -walls_.hole_depth()) {
-                    removed_energy_ += 0.5 * mass_[i] * dot(state_[i].v, state_[i].v) + 0.5 / inv_I_[i] * dot(state_[i].w, state_[i].w) -
+                    removed_energy_ += 0.5 * mass_[i] * dot(state_[i].v, state_[i].v) + 0.5 / state_[i].inv_I * dot(state_[i].w, state_[i].w) -
                                        mass_[i] * dot(g_, state_[i].x);
                     alive_[i] = 0;
                     res.discharged_ids.push_back(scene_.beads[i].id);

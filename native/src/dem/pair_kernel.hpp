@@ -22,7 +22,8 @@ struct PairKernelState {
     double mu, kt_per_m, gt_per_m;
 };
 
-// True when this CPU runs the AVX2 kernel.
+// True when this CPU runs the AVX2 kernels (pairs here; walls and beads too:
+// dem/wall_kernel.hpp, dem/bead_kernel.hpp).
 bool pair_kernel_available();
 
 // Pairs *p[0..3]. Returns, per lane l, bit l of the result:
