@@ -189,12 +189,12 @@ private:
     bool pair_impulse(PairSlot& p, Impulse& out, double& max_ov) const;
     dem::PairKernelState kernel_state() const;
     // Pairs k0 .. k1-1 in index order: each pair that touches this step adds
-    // its impulses to its two beads' sums in acc, in pair order; with store,
-    // they are also kept in pair_out_[k], whose overlap_rel is -1 for a pair
-    // that does not touch. Four at a time in the vector kernel where it runs,
+    // its impulses to its two beads' sums in acc, in pair order; a pair k
+    // with store[k] set (store may be null: none) also keeps them in
+    // pair_out_[k], whose overlap_rel is -1 for a pair that does not touch. Four at a time in the vector kernel where it runs,
     // the scalar code for lanes that enter or leave contact within the step.
     void pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, const dem::PairKernelState& st,
-                    BeadSum* acc, bool store);
+                    BeadSum* acc, const char* store);
     bool wall_impulse(WallSlot& p, Impulse& out, double& max_ov) const;
     dem::WallKernelState wall_kernel_state() const;
     // Wall contacts k0 .. k1-1 in index order, as pair_range does pairs.
@@ -236,6 +236,22 @@ private:
     std::vector<int> cand_;     // pairs within reach this step (one-thread path)
     std::vector<std::vector<int>> thread_cand_;  // the same, per thread
     std::vector<std::vector<BeadSum>> thread_acc_;  // per-bead sums of each thread's share of the pairs
+    // The team's shares, by bead: thread t takes the beads [bead, bead'),
+    // their pairs (as i), their wall contacts and their integration, so the
+    // state a thread writes is mostly the state it reads next step (a bead
+    // handed between cores every step costs a cache-line transfer each way).
+    struct Share {
+        int bead = 0, pair = 0, wall = 0, free = 0;  // first bead, pair, wall contact and free_ entry
+        int touched_hi = -1;                         // last bead the share's pairs reach (as i or j)
+    };
+    std::vector<Share> shares_;  // nt + 1 entries; empty: to be computed after a rebuild
+    // Per bead, the share holding its first pair (-1: none). A bead whose
+    // first pair lies in an earlier share than its own continues that
+    // share's sum with the later terms, which their threads keep in
+    // pair_out_; per pair, whether it is such a term (pair_store_).
+    std::vector<int> first_share_;
+    std::vector<char> pair_store_;
+    void compute_shares(int nt);
     // Per bead, the contacts touching it in a fixed order (CSR): pair index,
     // negated-minus-one when the bead is j.
     std::vector<int> adj_start_, adj_;
@@ -384,7 +400,47 @@ void Engine::rebuild() {
         p.inv_rmin = 1.0 / std::min(state_[p.i].r, state_[p.j].r);
         p.meff = 1.0 / ((fixed_[p.i] ? 0.0 : state_[p.i].inv_m) + (fixed_[p.j] ? 0.0 : state_[p.j].inv_m));
     }
+    shares_.clear();
     need_rebuild_ = false;
+}
+
+void Engine::compute_shares(int nt) {
+    const int n = static_cast<int>(state_.size());
+    const int np = static_cast<int>(pairs_.size()), nw = static_cast<int>(wall_pairs_.size());
+    // Work per bead: its pairs as i and its wall contacts (each a kernel
+    // lane), and its integration; shares of about equal work.
+    std::vector<int> first_pair(n + 1, np), first_wall(n + 1, nw);
+    for (int k = np - 1; k >= 0; --k) first_pair[pairs_[k].i] = k;
+    for (int k = nw - 1; k >= 0; --k) first_wall[wall_pairs_[k].i] = k;
+    for (int i = n - 1; i >= 0; --i) {
+        first_pair[i] = std::min(first_pair[i], first_pair[i + 1]);
+        first_wall[i] = std::min(first_wall[i], first_wall[i + 1]);
+    }
+    auto work_before = [&](int i) { return static_cast<long>(first_pair[i]) + first_wall[i] + i; };
+    const long total = work_before(n);
+    shares_.assign(nt + 1, Share{});
+    int i = 0;
+    for (int t = 0; t <= nt; ++t) {
+        const long want = total * t / nt;
+        while (i < n && work_before(i) < want) ++i;
+        Share& sh = shares_[t];
+        sh.bead = t == nt ? n : i;
+        sh.pair = first_pair[sh.bead], sh.wall = first_wall[sh.bead];
+        sh.free = static_cast<int>(std::lower_bound(free_.begin(), free_.end(), sh.bead) - free_.begin());
+    }
+    first_share_.assign(n, -1);
+    pair_store_.assign(np, 0);
+    for (int t = 0; t < nt; ++t) {
+        Share& sh = shares_[t];
+        sh.touched_hi = shares_[t + 1].bead - 1;
+        for (int k = sh.pair; k < shares_[t + 1].pair; ++k) {
+            const PairSlot& p = pairs_[k];
+            sh.touched_hi = std::max(sh.touched_hi, p.j);
+            if (first_share_[p.i] < 0) first_share_[p.i] = t;
+            if (first_share_[p.j] < 0) first_share_[p.j] = t;
+            pair_store_[k] = first_share_[p.i] < t || first_share_[p.j] < t;
+        }
+    }
 }
 
 // The tangential force of one contact (Cundall-Strack): rotate the stored
@@ -533,13 +589,14 @@ inline void add_wall(BeadSum* acc, const WallSlot& p, const Impulse& o) {
 }  // namespace
 
 void Engine::pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, const dem::PairKernelState& st,
-                        BeadSum* acc, bool store) {
+                        BeadSum* acc, const char* store) {
     Impulse o;
     auto scalar = [&](int k) {
-        Impulse& out = store ? pair_out_[k] : o;
+        const bool keep = store && store[k];
+        Impulse& out = keep ? pair_out_[k] : o;
         if (pair_impulse(pairs_[k], out, max_ov)) {
             add_pair(acc, pairs_[k], out);
-        } else if (store) {
+        } else if (keep) {
             out.overlap_rel = -1.0;
         }
     };
@@ -549,41 +606,46 @@ void Engine::pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, 
     }
     // The kernel's lanes are filled with the pairs that pass the scalar
     // code's first test (within reach); the others are cleared as it does.
-    cand.clear();
+    // Written through a plain pointer, not push_back: the threads' lists sit
+    // side by side in thread_cand_, and a vector's end pointer rewritten per
+    // candidate bounced their shared cache line between the cores.
+    cand.resize(static_cast<std::size_t>(std::max(0, k1 - k0)));
+    int* const cp = cand.data();
+    int nc = 0;
     for (int k = k0; k < k1; ++k) {
         PairSlot& p = pairs_[k];
         const V3 d = state_[p.i].x - state_[p.j].x;
         const double reach = p.rsum + reach_;
         if (dot(d, d) > reach * reach) {
             p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
-            if (store) pair_out_[k].overlap_rel = -1.0;
+            if (store && store[k]) pair_out_[k].overlap_rel = -1.0;
         } else {
-            cand.push_back(k);
+            cp[nc++] = k;
         }
     }
-    const int nc = static_cast<int>(cand.size());
     Impulse o4[4];
     Impulse* out[4] = {&o4[0], &o4[1], &o4[2], &o4[3]};
     int c = 0;
     for (; c + 4 <= nc; c += 4) {
-        PairSlot* const lanes[4] = {&pairs_[cand[c]], &pairs_[cand[c + 1]], &pairs_[cand[c + 2]], &pairs_[cand[c + 3]]};
-        if (store) {
-            for (int l = 0; l < 4; ++l) out[l] = &pair_out_[cand[c + l]];
-        }
-        const unsigned m = dem::pair_impulses4(st, lanes, out, acc, store, max_ov);
+        PairSlot* const lanes[4] = {&pairs_[cp[c]], &pairs_[cp[c + 1]], &pairs_[cp[c + 2]], &pairs_[cp[c + 3]]};
+        // Any lane to keep: the kernel stores all four (the others' slots are
+        // read by no one), into their own places.
+        const bool keep = store && (store[cp[c]] | store[cp[c + 1]] | store[cp[c + 2]] | store[cp[c + 3]]);
+        for (int l = 0; l < 4; ++l) out[l] = keep ? &pair_out_[cp[c + l]] : &o4[l];
+        const unsigned m = dem::pair_impulses4(st, lanes, out, acc, keep, max_ov);
         if (!(m & dem::kScalarLanes)) continue;  // every lane done by the kernel
         // Some lane needs the scalar code: the kernel has stored every lane
         // and added nothing; lanes are finished here in order.
         for (int l = 0; l < 4; ++l) {
             if (m & (16u << l)) {
-                scalar(cand[c + l]);
+                scalar(cp[c + l]);
             } else if (m & (1u << l)) {
                 max_ov = std::max(max_ov, out[l]->overlap_rel);
                 add_pair(acc, *lanes[l], *out[l]);
             }
         }
     }
-    for (; c < nc; ++c) scalar(cand[c]);
+    for (; c < nc; ++c) scalar(cp[c]);
 }
 
 dem::WallKernelState Engine::wall_kernel_state() const {
@@ -665,7 +727,7 @@ void Engine::step() {
         // as they are known. Pairs are visited in index order, so every bead
         // sums exactly the terms, in exactly the order, of the gather below.
         acc_.assign(n, BeadSum{});
-        pair_range(0, np, cand_, max_ov, kernel_state(), acc_.data(), false);
+        pair_range(0, np, cand_, max_ov, kernel_state(), acc_.data(), nullptr);
         wall_range(0, nw, max_ov_wall, wall_kernel_state(), acc_.data());
         const int nf = static_cast<int>(free_.size());
         int f = 0;
@@ -682,49 +744,48 @@ void Engine::step() {
         const dem::PairKernelState st = kernel_state();
         const dem::WallKernelState wst = wall_kernel_state();
         const dem::StepExtremes ext0{max_a2, max_v2, max_d2, min_h};  // each thread's fold starts here
+        if (static_cast<int>(shares_.size()) != threads_ + 1) compute_shares(threads_);
 #pragma omp parallel num_threads(threads_)
         {
-            // Each thread a contiguous share of the pairs, as schedule(static).
             const int nt = omp_get_num_threads(), t = omp_get_thread_num();
-            const int k0 = static_cast<int>(static_cast<long>(np) * t / nt), k1 = static_cast<int>(static_cast<long>(np) * (t + 1) / nt);
+            if (static_cast<int>(shares_.size()) != nt + 1) {  // a smaller team than asked for
+#pragma omp barrier
+#pragma omp single
+                compute_shares(nt);
+            }
+            const Share &sh = shares_[t], &sh_next = shares_[t + 1];
             std::vector<int>& cand = thread_cand_[t];
             double my_max = 0.0;
             // Each thread sums its share of the pairs into its own per-bead
             // sums, as the one-thread path does. Threads after the first also
             // keep each pair's impulses: a bead whose contacts fall in two
             // shares continues the first share's sum with them, in pair order.
-            thread_acc_[t].assign(n, BeadSum{});
-            pair_range(k0, k1, cand, my_max, st, thread_acc_[t].data(), t > 0);
+            std::vector<BeadSum>& mine = thread_acc_[t];
+            mine.resize(n);
+            if (sh.touched_hi >= sh.bead) std::fill(mine.begin() + sh.bead, mine.begin() + sh.touched_hi + 1, BeadSum{});
+            pair_range(sh.pair, sh_next.pair, cand, my_max, st, mine.data(), pair_store_.data());
+            // The share's own beads' wall contacts: only this thread reads them.
+            wall_range(sh.wall, sh_next.wall, my_max, wst, nullptr);
 #pragma omp critical(tomodem_dem_max_overlap)
             max_ov = std::max(max_ov, my_max);
-            // Wall contacts by groups of four (the kernel's), shared out statically.
-            const int groups = (nw + 3) / 4;
-#pragma omp for schedule(static) reduction(max : max_ov_wall)
-            for (int gr = 0; gr < groups; ++gr) wall_range(4 * gr, std::min(nw, 4 * gr + 4), max_ov_wall, wst, nullptr);
-            // Gather per bead in its fixed contact order (after the implicit
-            // barrier), into thread 0's sums (a bead reads and writes only its
-            // own entries), then integrate the same share of the free beads.
-            // No barrier of its own: the region's end is one (two waits per
-            // step, not three).
-            const int nf = static_cast<int>(free_.size());
-            const int f0 = static_cast<int>(static_cast<long>(nf) * t / nt), f1 = static_cast<int>(static_cast<long>(nf) * (t + 1) / nt);
-            BeadSum* const total = thread_acc_[0].data();
+#pragma omp barrier
+            // Gather per bead in its fixed contact order, into this thread's
+            // sums (a bead reads and writes only its own entries), then
+            // integrate the share's free beads. No barrier of its own: the
+            // region's end is one (two waits per step, not three).
+            const int f0 = sh.free, f1 = sh_next.free;
+            BeadSum* const total = mine.data();
             for (int f = f0; f < f1; ++f) {
                 const int i = free_[f];
-                V3 J{0, 0, 0}, P{0, 0, 0}, T{0, 0, 0};
-                const int a0 = adj_start_[i], a1 = adj_start_[i + 1];
-                if (a1 > a0) {  // contacts in pair order: the first share's sum, then the later shares' terms
+                const int t_first = first_share_[i];
+                // A bead without pairs, or with all of them in this share, has its sum here.
+                const BeadSum& sum = thread_acc_[t_first < 0 ? t : t_first][i];
+                V3 J = sum.J, P = sum.P, T = sum.T;
+                if (t_first >= 0 && t_first < t) {  // contacts in pair order: the first share's sum, then the later shares' terms
                     auto pair_of = [](int code) { return code >= 0 ? code : -code - 1; };
-                    // thread u's share is [share_start(u), share_start(u + 1)), as above
-                    auto share_start = [np, nt](int u) { return static_cast<int>(static_cast<long>(np) * u / nt); };
-                    const int k_first = pair_of(adj_[a0]);
-                    int t_first = 0;
-                    while (t_first + 1 < nt && k_first >= share_start(t_first + 1)) ++t_first;
-                    const BeadSum& sum = thread_acc_[t_first][i];
-                    J = sum.J, P = sum.P, T = sum.T;
-                    const int share_end = share_start(t_first + 1);
-                    // The list is in pair order: most beads have no term past the first share.
-                    for (int a = pair_of(adj_[a1 - 1]) < share_end ? a1 : a0; a < a1; ++a) {
+                    const int a0 = adj_start_[i], a1 = adj_start_[i + 1];
+                    const int share_end = shares_[t_first + 1].pair;
+                    for (int a = a0; a < a1; ++a) {
                         const int code = adj_[a], k = pair_of(code);
                         if (k < share_end) continue;  // in the first share's sum
                         const Impulse& o = pair_out_[k];
