@@ -34,10 +34,22 @@ struct Shell {
     std::vector<double> x, y, z, v;  // position (um) and gray value
     std::vector<double> PN;          // sum over neighbours of their P_j (blurred glass fractions add)
     std::vector<double> FN;          // sum over neighbours of their fringe f_j F_j
+    // The samples come by image rows (k, then j, then i): row r holds the
+    // samples [row_begin[r], row_begin[r + 1]), at y row_y[r] and z row_z[r],
+    // so a neighbour visits only the rows its reach crosses.
+    std::vector<std::uint32_t> row_begin;
+    std::vector<double> row_y, row_z;
     std::size_t size() const { return x.size(); }
     bool empty() const { return x.empty(); }
     void reserve(std::size_t n) {
         for (auto* a : {&x, &y, &z, &v, &PN, &FN}) a->reserve(n);
+    }
+    // Closes the row of the samples added since the last call (an empty row is dropped).
+    void end_row(double y_row, double z_row) {
+        if (row_begin.empty()) row_begin.push_back(0);
+        if (x.size() == row_begin.back()) return;
+        row_begin.push_back(static_cast<std::uint32_t>(x.size()));
+        row_y.push_back(y_row), row_z.push_back(z_row);
     }
     // A sample with no neighbour model yet (add_neighbours adds it).
     void add(double xs, double ys, double zs, double value) {
@@ -239,7 +251,10 @@ Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double
         std::nth_element(a.begin(), a.begin() + m / 2, a.begin() + m);
         const double scale = std::max(1e-9, 1.4826 * a[m / 2]);
         const double k = 2.0 * scale;  // Huber
-        for (std::size_t t = 0; t < res.size(); ++t) w[t] = std::abs(res[t]) <= k ? 1.0 : k / std::abs(res[t]);
+        const double* pr = res.data();
+        double* pw = w.data();
+#pragma omp simd
+        for (std::size_t t = 0; t < res.size(); ++t) pw[t] = std::abs(pr[t]) <= k ? 1.0 : k / std::abs(pr[t]);
     };
     evaluate(p, res, J);
     update_weights();
@@ -298,25 +313,32 @@ Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double
 }
 
 // Adds the neighbours' blurred glass fractions P and fringes f F to the
-// samples (each within its reach R + 6 s). The samples run in slice order,
-// so each neighbour visits only the samples of the slices it reaches; those
-// within reach are listed first, so the model runs (vectorised) on them alone.
+// samples (each within its reach R + 6 s). Each neighbour visits only the
+// shell's rows its reach crosses (rows in slice order: a binary search finds
+// the slices); those within reach are listed first, so the model runs
+// (vectorised) on them alone.
 __attribute__((target_clones("arch=x86-64-v3", "default")))
 void add_neighbours(Shell& S, const std::vector<const Fit*>& nbrs) {
     thread_local std::vector<std::uint32_t> idx;
     thread_local std::vector<double> d2s, P, F;  // squared distances of the listed samples, their P and F
+    const std::size_t rows = S.row_z.size();
     for (const Fit* nb : nbrs) {
         const double reach = nb->R + 6 * nb->s;
-        const auto lo = std::lower_bound(S.z.begin(), S.z.end(), nb->c[2] - reach) - S.z.begin();
-        const auto hi = std::upper_bound(S.z.begin(), S.z.end(), nb->c[2] + reach) - S.z.begin();
         const double cx = nb->c[0], cy = nb->c[1], cz = nb->c[2], R = nb->R, s = nb->s, f = nb->f;
-        idx.resize(static_cast<std::size_t>(hi - lo)), d2s.resize(idx.size());
+        const auto r0 = std::lower_bound(S.row_z.begin(), S.row_z.end(), cz - reach) - S.row_z.begin();
+        const auto r1 = std::upper_bound(S.row_z.begin(), S.row_z.end(), cz + reach) - S.row_z.begin();
         std::size_t m = 0;
-        for (std::ptrdiff_t t = lo; t < hi; ++t) {
-            const double dx = S.x[t] - cx, dy = S.y[t] - cy, dz = S.z[t] - cz;
-            const double d2 = dx * dx + dy * dy + dz * dz;
-            idx[m] = static_cast<std::uint32_t>(t), d2s[m] = d2;
-            m += d2 <= reach * reach && d2 >= 1e-18;
+        for (auto r = static_cast<std::size_t>(r0); r < static_cast<std::size_t>(r1) && r < rows; ++r) {
+            const double dy = S.row_y[r] - cy, dz = S.row_z[r] - cz;
+            if (dy * dy + dz * dz > reach * reach) continue;  // no sample of the row within reach
+            const std::uint32_t t0 = S.row_begin[r], t1 = S.row_begin[r + 1];
+            if (idx.size() < m + (t1 - t0)) idx.resize(2 * (m + (t1 - t0))), d2s.resize(idx.size());
+            for (std::uint32_t t = t0; t < t1; ++t) {
+                const double ex = S.x[t] - cx, ey = S.y[t] - cy, ez = S.z[t] - cz;
+                const double d2 = ex * ex + ey * ey + ez * ez;
+                idx[m] = t, d2s[m] = d2;
+                m += d2 <= reach * reach && d2 >= 1e-18;
+            }
         }
         P.resize(m), F.resize(m);
         double *pd = d2s.data(), *pP = P.data(), *pF = F.data();
@@ -375,8 +397,20 @@ Shell gather(const At& at, const Geometry& G, const Fit& p, double w, std::size_
     const std::size_t stride = std::max<std::size_t>(min_stride, (total + max_samples - 1) / max_samples);
     Shell S;
     S.reserve(total / stride + 1);
+    // A mask on the image's own grid is read by index (the voxel holding a
+    // voxel centre is that voxel); on another grid, by position.
+    const bool mask_on_grid = excluded && excluded->dims() == G.dims && excluded->spacing() == sp;
     std::size_t skip = 0;  // samples to skip before the next kept one (counter % stride)
-    for (const Run& r : runs) {
+    for (std::size_t ri = 0; ri < runs.size(); ++ri) {
+        const Run& r = runs[ri];
+        if constexpr (requires { at.prefetch(std::size_t{}, std::size_t{}, std::size_t{}); }) {
+            if (ri + 6 < runs.size()) {  // both ends of a run six ahead (a run spans two or three lines)
+                const Run& ahead = runs[ri + 6];
+                const auto ja = static_cast<std::size_t>(ahead.j), ka = static_cast<std::size_t>(ahead.k);
+                at.prefetch(static_cast<std::size_t>(ahead.a), ja, ka);
+                at.prefetch(static_cast<std::size_t>(ahead.b), ja, ka);
+            }
+        }
         const double y = (r.j + 0.5) * sp.y, z = (r.k + 0.5) * sp.z;
         for (std::ptrdiff_t i = r.a; i <= r.b; ++i) {
             if (skip) {
@@ -394,12 +428,15 @@ Shell gather(const At& at, const Geometry& G, const Fit& p, double w, std::size_
                 const double R = cont->radius_um - wall_margin;
                 if (R <= 0 || r2 > R * R) continue;
             }
-            if (excluded && excluded_at(*excluded, x, y, z)) {
+            if (excluded && (mask_on_grid ? (*excluded)(static_cast<std::size_t>(i), static_cast<std::size_t>(r.j),
+                                                        static_cast<std::size_t>(r.k)) != 0
+                                          : excluded_at(*excluded, x, y, z))) {
                 if (n_excluded) ++*n_excluded;
                 continue;
             }
             S.add(x, y, z, at(static_cast<std::size_t>(i), static_cast<std::size_t>(r.j), static_cast<std::size_t>(r.k)));
         }
+        S.end_row(y, z);  // the two runs of a row through the shell's hole close as two rows
     }
     add_neighbours(S, nbrs);
     return S;
@@ -614,10 +651,17 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
     std::vector<std::size_t> all(beads.size());
     std::iota(all.begin(), all.end(), std::size_t{0});
     const RingLookup rings = opt.rings ? RingLookup(*opt.rings, gray.dims(), gray.spacing()) : RingLookup();
-    auto at = [&gray, &rings](std::size_t i, std::size_t j, std::size_t k) {
-        const double v = static_cast<double>(gray(i, j, k));
-        return rings.empty() ? v : v - static_cast<double>(rings.at(i, j, k));
-    };
+    struct At {
+        const Volume<T>& gray;
+        const RingLookup& rings;
+        double operator()(std::size_t i, std::size_t j, std::size_t k) const {
+            const double v = static_cast<double>(gray(i, j, k));
+            return rings.empty() ? v : v - static_cast<double>(rings.at(i, j, k));
+        }
+        // The shell's rows are a voxel row apart or more: each starts on a
+        // cache line the hardware did not fetch ahead.
+        void prefetch(std::size_t i, std::size_t j, std::size_t k) const { __builtin_prefetch(&gray(i, j, k)); }
+    } at{gray, rings};
     const int threads = opt.threads > 0 ? opt.threads : 0;
     for (int r = 0; r < std::max(1, opt.rounds); ++r) {
         job.blur_um = median_blur(cur);
@@ -681,9 +725,14 @@ RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spac
 #else
                                         1;
 #endif
-    auto at = [&](std::size_t i, std::size_t j, std::size_t k) {
-        return static_cast<double>(ring[(k % H) * dims.slice() + j * dims.nx + i]);
-    };
+    struct RingAt {
+        const float* ring;
+        std::size_t H, slice, nx;
+        double operator()(std::size_t i, std::size_t j, std::size_t k) const {
+            return static_cast<double>(ring[(k % H) * slice + j * nx + i]);
+        }
+        void prefetch(std::size_t i, std::size_t j, std::size_t k) const { __builtin_prefetch(&ring[(k % H) * slice + j * nx + i]); }
+    } const at{ring.data(), H, dims.slice(), dims.nx};
     const int rounds = std::max(1, opt.rounds);
     for (int r = 0; r < rounds; ++r) {
         job.blur_um = median_blur(cur);
