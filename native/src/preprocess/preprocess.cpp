@@ -335,39 +335,80 @@ void for_each_face_neighbour(const Dims& d, std::size_t p, F&& f) {
 // Returns the bright voxels left inside (1), the cores of splashes.
 std::vector<uint8_t> exclude_bright(const Volume<float>& sm, std::vector<uint8_t>& inside, float level, int margin) {
     const Dims d = sm.dims();
+    const auto nz = static_cast<std::ptrdiff_t>(d.nz);
+    const std::size_t nx = d.nx, ny = d.ny, sz = d.slice();
     std::vector<uint8_t> bright(d.count(), 0);
-    for (std::size_t p = 0; p < d.count(); ++p) bright[p] = sm.data()[p] >= level;
+    const float* S = sm.data();
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t k = 0; k < nz; ++k)
+        for (std::size_t p = std::size_t(k) * sz; p < std::size_t(k + 1) * sz; ++p) bright[p] = S[p] >= level;
     std::vector<uint8_t> core = bright;
-    // Separable max filter (a cube) of half-width margin.
-    for (int axis = 0; axis < 3 && margin > 0; ++axis) {
+    // Separable max filter (a cube) of half-width margin: along each axis in
+    // turn, a voxel is set when one within margin along that axis was (the
+    // OR of shifted copies of the rows, then of rows, then of slices).
+    if (margin > 0) {
+        const std::size_t m = static_cast<std::size_t>(margin);
         std::vector<uint8_t> out(bright.size(), 0);
-        const std::size_t stride = axis == 0 ? 1 : axis == 1 ? d.nx : d.slice();
-        const std::size_t n = axis == 0 ? d.nx : axis == 1 ? d.ny : d.nz;
-        for (std::size_t p = 0; p < d.count(); ++p) {
-            if (!bright[p]) continue;
-            const std::size_t c = (p / stride) % n;
-            const std::size_t lo = c >= std::size_t(margin) ? c - margin : 0, hi = std::min(n - 1, c + margin);
-            for (std::size_t t = lo; t <= hi; ++t) out[p + (t - c) * stride] = 1;
+#pragma omp parallel for schedule(static)
+        for (std::ptrdiff_t k = 0; k < nz; ++k)
+            for (std::size_t j = 0; j < ny; ++j) {
+                const uint8_t* in = &bright[std::size_t(k) * sz + j * nx];
+                uint8_t* o = &out[std::size_t(k) * sz + j * nx];
+                for (std::size_t i = 0; i < nx; ++i) {
+                    const std::size_t lo = i >= m ? i - m : 0, hi = std::min(nx - 1, i + m);
+                    uint8_t v = 0;
+                    for (std::size_t t = lo; t <= hi; ++t) v |= in[t];
+                    o[i] = v;
+                }
+            }
+        bright.swap(out);
+#pragma omp parallel for schedule(static)
+        for (std::ptrdiff_t k = 0; k < nz; ++k)
+            for (std::size_t j = 0; j < ny; ++j) {
+                const std::size_t lo = j >= m ? j - m : 0, hi = std::min(ny - 1, j + m);
+                uint8_t* o = &out[std::size_t(k) * sz + j * nx];
+                std::fill(o, o + nx, uint8_t{0});
+                for (std::size_t t = lo; t <= hi; ++t) {
+                    const uint8_t* in = &bright[std::size_t(k) * sz + t * nx];
+                    for (std::size_t i = 0; i < nx; ++i) o[i] |= in[i];
+                }
+            }
+        bright.swap(out);
+#pragma omp parallel for schedule(static)
+        for (std::ptrdiff_t k = 0; k < nz; ++k) {
+            const std::size_t kk = std::size_t(k), lo = kk >= m ? kk - m : 0, hi = std::min(d.nz - 1, kk + m);
+            uint8_t* o = &out[kk * sz];
+            std::fill(o, o + sz, uint8_t{0});
+            for (std::size_t t = lo; t <= hi; ++t) {
+                const uint8_t* in = &bright[t * sz];
+                for (std::size_t p = 0; p < sz; ++p) o[p] |= in[p];
+            }
         }
         bright.swap(out);
     }
     // 2 = grown bright inside voxel reached from the outside (6-connected).
     auto for_neighbours = [&](std::size_t p, auto&& f) { for_each_face_neighbour(d, p, f); };
     std::vector<std::size_t> queue;
-    for (std::size_t p = 0; p < d.count(); ++p) {
-        if (!bright[p] || !inside[p]) continue;
-        bool seed = false;
-        for_neighbours(p, [&](std::size_t q) { seed = seed || !inside[q]; });
-        if (seed) bright[p] = 2, queue.push_back(p);
-    }
+    for (std::size_t k = 0; k < d.nz; ++k)
+        for (std::size_t j = 0; j < ny; ++j)
+            for (std::size_t i = 0; i < nx; ++i) {
+                const std::size_t p = k * sz + j * nx + i;
+                if (!bright[p] || !inside[p]) continue;
+                const bool seed = (i > 0 && !inside[p - 1]) || (i + 1 < nx && !inside[p + 1]) ||
+                                  (j > 0 && !inside[p - nx]) || (j + 1 < ny && !inside[p + nx]) ||
+                                  (k > 0 && !inside[p - sz]) || (k + 1 < d.nz && !inside[p + sz]);
+                if (seed) bright[p] = 2, queue.push_back(p);
+            }
     for (std::size_t h = 0; h < queue.size(); ++h)
         for_neighbours(queue[h], [&](std::size_t q) {
             if (bright[q] == 1 && inside[q]) bright[q] = 2, queue.push_back(q);
         });
-    for (std::size_t p = 0; p < d.count(); ++p) {
-        if (bright[p] == 2) inside[p] = 0;
-        core[p] = core[p] && inside[p];
-    }
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t k = 0; k < nz; ++k)
+        for (std::size_t p = std::size_t(k) * sz; p < std::size_t(k + 1) * sz; ++p) {
+            if (bright[p] == 2) inside[p] = 0;
+            core[p] = core[p] && inside[p];
+        }
     return core;
 }
 
@@ -432,7 +473,10 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
     const bool blocked = opt.block_mean > 1 && opt.sigma_um < 0;
     const double scan_vox = vox / opt.block_mean;
     const double s_block = std::max(0.35 * vox, scan_vox * std::sqrt(std::max(0.0, 1.0 - opt.block_mean * opt.block_mean / 12.0)));
-    const double s0 = opt.sigma_um >= 0 ? opt.sigma_um : blocked ? s_block : 1.2 * vox;
+    // Unblocked, the first width is the noise rule's floor (one voxel): at the
+    // paper's noise the rule below ends there, and the image is then smoothed
+    // once, not twice (medium: 0.3 s of CPU).
+    const double s0 = opt.sigma_um >= 0 ? opt.sigma_um : blocked ? s_block : 1.0 * vox;
     Volume<float> sm = denoise(gray, opt.denoise, s0, rep.noise_sigma);
     rep.sigma_um = s0;
     progress.report(0.2);
@@ -441,15 +485,22 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
         rep.levels = isodata_levels(sample);
         judge_phases(rep.levels, residual_noise(opt.denoise, s0, rep.noise_sigma, s));
     }
-    if (opt.sigma_um < 0 && !blocked && rep.levels.bimodal && opt.denoise != DenoiseMethod::None) {
+    if (opt.sigma_um < 0 && !blocked && opt.denoise != DenoiseMethod::None) {
         // Width that leaves a residual noise of a tenth of the contrast: the
-        // noise of a 3D Gaussian mean falls as (4 pi)^(3/4) sigma^(3/2).
-        const double c = rep.levels.glass_level - rep.levels.void_level;
-        const double want = std::pow(12.0 * rep.noise_sigma / (std::pow(4 * std::numbers::pi, 0.75) * c), 2.0 / 3.0);
-        const double s1 = std::clamp(want, 1.0, 3.0) * vox;
+        // noise of a 3D Gaussian mean falls as (4 pi)^(3/4) sigma^(3/2). An
+        // image without two phases has no contrast to go by: 1.2 voxels.
+        double s1 = 1.2 * vox;
+        if (rep.levels.bimodal) {
+            const double c = rep.levels.glass_level - rep.levels.void_level;
+            const double want = std::pow(12.0 * rep.noise_sigma / (std::pow(4 * std::numbers::pi, 0.75) * c), 2.0 / 3.0);
+            s1 = std::clamp(want, 1.0, 3.0) * vox;
+        }
         if (std::abs(s1 - s0) > 0.15 * vox) {
             sm = denoise(gray, opt.denoise, s1, rep.noise_sigma);
             rep.sigma_um = s1;
+            const auto sample = sample_inside(sm, nullptr, 0, d.nz, 4000000);
+            rep.levels = isodata_levels(sample);
+            judge_phases(rep.levels, residual_noise(opt.denoise, s1, rep.noise_sigma, s));
         }
     }
     progress.report(0.4);
