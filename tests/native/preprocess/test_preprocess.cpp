@@ -136,7 +136,9 @@ TEST(Preprocess, FindsTheWallAndExcludesItAndTheOutside) {
     for (std::size_t k = 0; k < 40; ++k)
         for (std::size_t j = 0; j < 64; ++j)
             for (std::size_t i = 0; i < 64; ++i)
-                if (std::hypot(i + 0.5 - 32, j + 0.5 - 32) > 26) ASSERT_EQ(r.binary(i, j, k), 0) << i << "," << j << "," << k;
+                if (std::hypot(i + 0.5 - 32, j + 0.5 - 32) > 26) {
+                    ASSERT_EQ(r.binary(i, j, k), 0) << i << "," << j << "," << k;
+                }
     EXPECT_EQ(r.binary(12, 32, 20), 255);  // the bead at the wall is kept
 }
 
@@ -151,6 +153,83 @@ TEST(Preprocess, RemovesSplashesAndKeepsBeads) {
     EXPECT_EQ(v, 2u);
     EXPECT_EQ(b(25, 25, 25), 0);
     EXPECT_EQ(b(10, 10, 10), 255);
+}
+
+// The row-run labelling against a plain voxel flood fill on random volumes
+// (many components of every shape, touching the border and the excluded voxels).
+struct Reference {
+    std::vector<int> label;  // -1: not a member
+    std::vector<std::uint64_t> size;
+    std::vector<bool> open;
+};
+Reference flood_reference(const Volume<uint8_t>& b, bool fg, const std::vector<uint8_t>* ex) {
+    const Dims d = b.dims();
+    Reference r;
+    r.label.assign(d.count(), -1);
+    auto member = [&](std::size_t p) { return (b.data()[p] != 0) == fg && !(ex && (*ex)[p]); };
+    for (std::size_t s = 0; s < d.count(); ++s) {
+        if (!member(s) || r.label[s] >= 0) continue;
+        const int id = static_cast<int>(r.size.size());
+        r.size.push_back(0), r.open.push_back(false);
+        std::vector<std::size_t> stack{s};
+        r.label[s] = id;
+        while (!stack.empty()) {
+            const std::size_t p = stack.back();
+            stack.pop_back();
+            ++r.size[id];
+            const std::size_t i = p % d.nx, j = (p / d.nx) % d.ny, k = p / d.slice();
+            if (i == 0 || j == 0 || k == 0 || i + 1 == d.nx || j + 1 == d.ny || k + 1 == d.nz) r.open[id] = true;
+            const std::ptrdiff_t off[6] = {-1, 1, -std::ptrdiff_t(d.nx), std::ptrdiff_t(d.nx), -std::ptrdiff_t(d.slice()),
+                                           std::ptrdiff_t(d.slice())};
+            const bool ok[6] = {i > 0, i + 1 < d.nx, j > 0, j + 1 < d.ny, k > 0, k + 1 < d.nz};
+            for (int t = 0; t < 6; ++t) {
+                if (!ok[t]) continue;
+                const std::size_t q = p + off[t];
+                if (ex && (*ex)[q]) r.open[id] = true;
+                if (member(q) && r.label[q] < 0) r.label[q] = id, stack.push_back(q);
+            }
+        }
+    }
+    return r;
+}
+
+TEST(Components, RowRunLabellingMatchesAVoxelFloodFill) {
+    std::mt19937 rng(7);
+    for (int trial = 0; trial < 6; ++trial) {
+        const Dims d{std::size_t(5 + trial * 7), std::size_t(3 + trial * 5), std::size_t(1 + trial * 4)};
+        Volume<uint8_t> b(d, Spacing{}, 0);
+        std::vector<uint8_t> ex(d.count(), 0);
+        std::bernoulli_distribution glass(0.35 + 0.05 * trial), excl(0.04);
+        for (std::size_t p = 0; p < d.count(); ++p) b.data()[p] = glass(rng) ? 255 : 0, ex[p] = excl(rng);
+        const std::uint64_t limit = 3 + 4 * trial;
+        {
+            const Reference ref = flood_reference(b, true, nullptr);
+            Volume<uint8_t> want = b, got = b;
+            std::uint64_t comps = 0, voxels = 0;
+            for (std::size_t p = 0; p < d.count(); ++p)
+                if (ref.label[p] >= 0 && ref.size[ref.label[p]] < limit) want.data()[p] = 0;
+            for (std::size_t c = 0; c < ref.size.size(); ++c)
+                if (ref.size[c] < limit) ++comps, voxels += ref.size[c];
+            const auto [n, v] = remove_small_components(got, limit);
+            EXPECT_EQ(n, comps) << "trial " << trial;
+            EXPECT_EQ(v, voxels) << "trial " << trial;
+            EXPECT_TRUE(got.values() == want.values()) << "trial " << trial;
+        }
+        const std::vector<uint8_t>* masks[2] = {nullptr, &ex};
+        for (const std::vector<uint8_t>* e : masks) {
+            const Reference ref = flood_reference(b, false, e);
+            Volume<uint8_t> want = b, got = b;
+            std::uint64_t comps = 0, voxels = 0;
+            for (std::size_t p = 0; p < d.count(); ++p)
+                if (ref.label[p] >= 0 && !ref.open[ref.label[p]] && ref.size[ref.label[p]] <= limit) want.data()[p] = 255;
+            for (std::size_t c = 0; c < ref.size.size(); ++c)
+                if (!ref.open[c] && ref.size[c] <= limit) ++comps, voxels += ref.size[c];
+            const auto [n, v] = fill_enclosed_air(got, limit, e);
+            EXPECT_EQ(n, comps) << "trial " << trial << (e ? " excluded" : "");
+            EXPECT_EQ(v, voxels) << "trial " << trial << (e ? " excluded" : "");
+            EXPECT_TRUE(got.values() == want.values()) << "trial " << trial << (e ? " excluded" : "");
+        }
+    }
 }
 
 TEST(Preprocess, EmptyVolumeHasNoGlass) {
