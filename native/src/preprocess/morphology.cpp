@@ -147,25 +147,39 @@ std::vector<std::array<int, 3>> ball_offsets(double r) {
 }
 
 // Erosion (min) or dilation (max) with a ball; outside the image counts as
-// the neutral value (erosion does not eat beads cut by the border).
+// the neutral value (erosion does not eat beads cut by the border). Row by
+// row: an output row is the AND (erosion) or OR (dilation) of the input rows
+// at the ball's (dy, dz) offsets, each shifted by the offset's dx, with the
+// part of a shifted row outside the image left neutral.
 Volume<uint8_t> morph(const Volume<uint8_t>& b, const std::vector<std::array<int, 3>>& off, bool erode) {
     Volume<uint8_t> out(b.dims(), b.spacing(), 0);
     const auto nx = static_cast<std::ptrdiff_t>(b.nx()), ny = static_cast<std::ptrdiff_t>(b.ny()),
                nz = static_cast<std::ptrdiff_t>(b.nz());
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t k = 0; k < nz; ++k)
-        for (std::ptrdiff_t j = 0; j < ny; ++j)
-            for (std::ptrdiff_t i = 0; i < nx; ++i) {
-                bool r = erode;
+#pragma omp parallel
+    {
+        std::vector<uint8_t> acc(static_cast<std::size_t>(nx));
+#pragma omp for schedule(static)
+        for (std::ptrdiff_t k = 0; k < nz; ++k)
+            for (std::ptrdiff_t j = 0; j < ny; ++j) {
+                std::fill(acc.begin(), acc.end(), static_cast<uint8_t>(erode));
                 for (const auto& o : off) {
-                    const std::ptrdiff_t x = i + o[0], y = j + o[1], z = k + o[2];
-                    if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz) continue;
-                    const bool on = b(x, y, z) != 0;
-                    if (erode && !on) { r = false; break; }
-                    if (!erode && on) { r = true; break; }
+                    const std::ptrdiff_t y = j + o[1], z = k + o[2];
+                    if (y < 0 || z < 0 || y >= ny || z >= nz) continue;
+                    const uint8_t* in = &b(0, static_cast<std::size_t>(y), static_cast<std::size_t>(z));
+                    // x + dx inside the image for x in [lo, hi)
+                    const std::ptrdiff_t lo = std::max<std::ptrdiff_t>(0, -o[0]), hi = std::min(nx, nx - o[0]);
+                    uint8_t* a = acc.data();
+                    const uint8_t* src = in + o[0];
+                    if (erode) {
+                        for (std::ptrdiff_t x = lo; x < hi; ++x) a[x] &= src[x] != 0;
+                    } else {
+                        for (std::ptrdiff_t x = lo; x < hi; ++x) a[x] |= src[x] != 0;
+                    }
                 }
-                out(i, j, k) = r ? 255 : 0;
+                uint8_t* dst = &out(0, static_cast<std::size_t>(j), static_cast<std::size_t>(k));
+                for (std::ptrdiff_t x = 0; x < nx; ++x) dst[x] = acc[static_cast<std::size_t>(x)] ? 255 : 0;
             }
+    }
     return out;
 }
 
