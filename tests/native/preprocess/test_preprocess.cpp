@@ -2,6 +2,7 @@
 // the paper's noise (void 145, glass 160, sigma 14).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -229,6 +230,47 @@ TEST(Components, RowRunLabellingMatchesAVoxelFloodFill) {
             EXPECT_EQ(v, voxels) << "trial " << trial << (e ? " excluded" : "");
             EXPECT_TRUE(got.values() == want.values()) << "trial " << trial << (e ? " excluded" : "");
         }
+    }
+}
+
+// Opening with a ball, against erosion and dilation voxel by voxel (outside
+// the image neutral), on random volumes at radius 1, 1.5 and 2.
+TEST(Opening, MatchesAVoxelByVoxelErosionAndDilation) {
+    std::mt19937 rng(11);
+    for (const double r : {1.0, 1.5, 2.0}) {
+        const Dims d{19, 13, 9};
+        Volume<uint8_t> b(d, Spacing{}, 0);
+        std::bernoulli_distribution glass(0.7);
+        for (auto& v : b.values()) v = glass(rng) ? 255 : 0;
+        std::vector<std::array<int, 3>> ball;
+        const int R = static_cast<int>(r);
+        for (int z = -R; z <= R; ++z)
+            for (int y = -R; y <= R; ++y)
+                for (int x = -R; x <= R; ++x)
+                    if (x * x + y * y + z * z <= r * r + 1e-9) ball.push_back({x, y, z});
+        auto morph = [&](const Volume<uint8_t>& in, bool erode) {
+            Volume<uint8_t> out(d, Spacing{}, 0);
+            for (std::size_t k = 0; k < d.nz; ++k)
+                for (std::size_t j = 0; j < d.ny; ++j)
+                    for (std::size_t i = 0; i < d.nx; ++i) {
+                        bool v = erode;
+                        for (const auto& o : ball) {
+                            const long x = long(i) + o[0], y = long(j) + o[1], z = long(k) + o[2];
+                            if (x < 0 || y < 0 || z < 0 || x >= long(d.nx) || y >= long(d.ny) || z >= long(d.nz)) continue;
+                            const bool on = in(std::size_t(x), std::size_t(y), std::size_t(z)) != 0;
+                            v = erode ? v && on : v || on;
+                        }
+                        out(i, j, k) = v ? 255 : 0;
+                    }
+            return out;
+        };
+        const Volume<uint8_t> want = morph(morph(b, true), false);
+        std::uint64_t removed = 0;
+        for (std::size_t p = 0; p < b.size(); ++p) removed += b.data()[p] && !want.data()[p];
+        Volume<uint8_t> got = b;
+        EXPECT_EQ(open_binary(got, r), removed) << "radius " << r;
+        EXPECT_TRUE(got.values() == want.values()) << "radius " << r;
+        EXPECT_GT(removed, 0u);
     }
 }
 
