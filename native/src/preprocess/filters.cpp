@@ -28,8 +28,6 @@ DenoiseMethod parse_denoise_method(const std::string& s) {
 
 namespace {
 
-constexpr std::size_t kBundle = 16;
-
 std::vector<float> gaussian_kernel(double sigma_vox) {
     const int r = std::max(1, static_cast<int>(std::ceil(3.0 * sigma_vox)));
     std::vector<float> k(2 * r + 1);
@@ -75,23 +73,37 @@ void convolve_axis(Volume<float>& v, int axis, const std::vector<float>& k) {
         }
         return;
     }
-    const std::size_t n = axis == 1 ? d.ny : d.nz;
-    const std::size_t stride = axis == 1 ? d.nx : d.slice();
-    const std::size_t other = axis == 1 ? d.nz : d.ny;
-    const std::size_t bundles = (d.nx + kBundle - 1) / kBundle;
+    // Along y or z, whole rows at a time (the loops run along x and
+    // vectorise): output row (j, k) sums, tap by tap in the same order and
+    // with the same float products and double sums as convolve_line, the
+    // input rows at the tap's offset, edge-replicated. Each thread copies the
+    // plane it convolves (a slice for y, the rows of one j for z), so the
+    // volume is convolved in place.
+    const std::size_t nx = d.nx, n = axis == 1 ? d.ny : d.nz, planes = axis == 1 ? d.nz : d.ny;
+    const int r = static_cast<int>(k.size() / 2);
+    auto row_of = [&](std::size_t plane, std::size_t q) {  // row q of the line direction in the plane
+        return axis == 1 ? v.data() + plane * d.slice() + q * nx : v.data() + q * d.slice() + plane * nx;
+    };
 #pragma omp parallel
     {
-        std::vector<float> f(n * kBundle), g(n);
+        std::vector<float> P(n * nx);
+        std::vector<double> acc(nx);
 #pragma omp for schedule(static)
-        for (std::ptrdiff_t t = 0; t < static_cast<std::ptrdiff_t>(bundles * other); ++t) {
-            const std::size_t o = std::size_t(t) / bundles, b0 = (std::size_t(t) % bundles) * kBundle;
-            const std::size_t base = (axis == 1 ? o * d.slice() : o * d.nx) + b0;
-            const std::size_t nb = std::min(kBundle, d.nx - b0);
-            for (std::size_t p = 0; p < n; ++p)
-                for (std::size_t b = 0; b < nb; ++b) f[b * n + p] = v.data()[base + p * stride + b];
-            for (std::size_t b = 0; b < nb; ++b) {
-                convolve_line(f.data() + b * n, g.data(), n, k);
-                for (std::size_t p = 0; p < n; ++p) v.data()[base + p * stride + b] = g[p];
+        for (std::ptrdiff_t pl = 0; pl < static_cast<std::ptrdiff_t>(planes); ++pl) {
+            const auto plane = static_cast<std::size_t>(pl);
+            for (std::size_t q = 0; q < n; ++q) std::copy(row_of(plane, q), row_of(plane, q) + nx, P.data() + q * nx);
+            for (std::size_t q = 0; q < n; ++q) {
+                std::fill(acc.begin(), acc.end(), 0.0);
+                double* a = acc.data();
+                for (int t = 0; t <= 2 * r; ++t) {
+                    const float kt = k[t];
+                    const auto qq = std::clamp<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(q) + t - r, 0,
+                                                               static_cast<std::ptrdiff_t>(n) - 1);
+                    const float* src = P.data() + static_cast<std::size_t>(qq) * nx;
+                    for (std::size_t x = 0; x < nx; ++x) a[x] += kt * src[x];
+                }
+                float* out = row_of(plane, q);
+                for (std::size_t x = 0; x < nx; ++x) out[x] = static_cast<float>(a[x]);
             }
         }
     }
