@@ -96,21 +96,45 @@ WatershedResult flood(const Volume<float>& dist, const WatershedOptions& options
             }
     std::vector<std::uint32_t> roots;
     const std::size_t total = order.size();
+    // The level of order[t] is its bucket's (bucket b: level max_level - b):
+    // reading the distance of voxels scattered over the volume again cost a
+    // cache miss per voxel.
+    std::size_t bucket = 0;
+    constexpr std::size_t kAhead = 8;
+    std::vector<std::ptrdiff_t> row_offsets;  // the rows (dx = 0) the neighbourhood spans
+    for (std::size_t s = 0; s < offsets.size(); ++s)
+        if (steps[s][0] == 0) row_offsets.push_back(offsets[s]);
+    row_offsets.push_back(0);
     for (std::size_t t = 0; t < total; ++t) {
         if ((t & 0xFFFFF) == 0) progress.report(0.1 + 0.8 * double(t) / double(total));
+        while (t >= start[bucket + 1]) ++bucket;
+        if (t + kAhead < total) {
+            // The labels about a voxel further down the order, fetched ahead.
+            const auto pa = static_cast<std::ptrdiff_t>(order[t + kAhead]);
+            for (const std::ptrdiff_t o : row_offsets)
+                if (pa + o >= 0 && pa + o < static_cast<std::ptrdiff_t>(n)) __builtin_prefetch(L + pa + o);
+        }
         const std::uint32_t p = order[t];
-        const std::uint32_t level = level_of(p);
+        const auto level = static_cast<std::uint32_t>(max_level - bucket);
         const std::size_t i = p % d.nx, j = (p / d.nx) % d.ny, k = p / d.slice();
         roots.clear();
-        for (std::size_t s = 0; s < offsets.size(); ++s) {
-            const auto& st = steps[s];
-            if ((st[0] < 0 && i == 0) || (st[0] > 0 && i + 1 == d.nx) || (st[1] < 0 && j == 0) ||
-                (st[1] > 0 && j + 1 == d.ny) || (st[2] < 0 && k == 0) || (st[2] > 0 && k + 1 == d.nz))
-                continue;
-            const std::uint32_t b = L[p + offsets[s]];
-            if (b == 0) continue;
-            const std::uint32_t r = basins.find(b);
-            if (std::find(roots.begin(), roots.end(), r) == roots.end()) roots.push_back(r);
+        // Neighbours mostly carry one label: its root is looked up once.
+        std::uint32_t last_b = 0, last_r = 0;
+        auto visit = [&](std::uint32_t b) {
+            if (b == 0) return;
+            if (b != last_b) last_b = b, last_r = basins.find(b);
+            if (std::find(roots.begin(), roots.end(), last_r) == roots.end()) roots.push_back(last_r);
+        };
+        if (i > 0 && j > 0 && k > 0 && i + 1 < d.nx && j + 1 < d.ny && k + 1 < d.nz) {
+            for (const std::ptrdiff_t o : offsets) visit(L[static_cast<std::ptrdiff_t>(p) + o]);
+        } else {
+            for (std::size_t s = 0; s < offsets.size(); ++s) {
+                const auto& st = steps[s];
+                if ((st[0] < 0 && i == 0) || (st[0] > 0 && i + 1 == d.nx) || (st[1] < 0 && j == 0) ||
+                    (st[1] > 0 && j + 1 == d.ny) || (st[2] < 0 && k == 0) || (st[2] > 0 && k + 1 == d.nz))
+                    continue;
+                visit(L[p + offsets[s]]);
+            }
         }
         if (roots.empty()) {
             L[p] = basins.open(level);
