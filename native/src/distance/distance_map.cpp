@@ -82,15 +82,32 @@ Volume<float> squared_distance_map(const Volume<uint8_t>& binary, const Progress
     progress.report(0.0);
 #pragma omp parallel
     {
-        std::vector<int> v;
-        std::vector<double> z;
-        std::vector<float> f(d.nx);
+        std::vector<std::ptrdiff_t> nearest(d.nx);
 #pragma omp for schedule(static)
         for (std::ptrdiff_t row = 0; row < ny * nz; ++row) {
             const uint8_t* in = binary.data() + row * nx;
             float* o = out.data() + row * nx;
-            for (std::ptrdiff_t i = 0; i < nx; ++i) f[i] = in[i] ? kInf : 0.0f;
-            squared_distance_1d(f, std::span<float>(o, d.nx), sp.x, v, z);
+            // On a binary line the lower envelope is the parabola of the
+            // nearest background voxel: two scans find it, and the value is
+            // formed as the envelope forms it, (step (p - v))^2 + 0.
+            std::ptrdiff_t last = -1;
+            for (std::ptrdiff_t i = 0; i < nx; ++i) {
+                if (!in[i]) last = i;
+                nearest[i] = last;
+            }
+            last = -1;
+            for (std::ptrdiff_t i = nx - 1; i >= 0; --i) {
+                if (!in[i]) last = i;
+                if (last >= 0 && (nearest[i] < 0 || last - i < i - nearest[i])) nearest[i] = last;
+            }
+            for (std::ptrdiff_t i = 0; i < nx; ++i) {
+                if (nearest[i] < 0) {
+                    o[i] = kInf;
+                    continue;
+                }
+                const double dd = sp.x * double(i - nearest[i]);
+                o[i] = static_cast<float>(dd * dd + 0.0f);
+            }
         }
     }
     progress.report(1.0 / 3.0);
@@ -113,7 +130,10 @@ Volume<float> squared_distance_map(const Volume<uint8_t>& binary, const Progress
                     for (std::size_t b = 0; b < nb; ++b) f[b * n + p] = src[b];
                 }
                 for (std::size_t b = 0; b < nb; ++b) {
-                    squared_distance_1d(std::span<const float>(f.data() + b * n, n), g, step, v, z);
+                    const float* line = f.data() + b * n;
+                    // A line of background only (outside the container) stays 0.
+                    if (std::all_of(line, line + n, [](float x) { return x == 0.0f; })) continue;
+                    squared_distance_1d(std::span<const float>(line, n), g, step, v, z);
                     float* dst = out.data() + o0 + b;
                     for (std::size_t p = 0; p < n; ++p) dst[p * stride] = g[p];
                 }
