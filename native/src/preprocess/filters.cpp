@@ -40,6 +40,7 @@ std::vector<float> gaussian_kernel(double sigma_vox) {
 // The edge-replicated line is convolved tap by tap, so the inner loop runs
 // over the line and vectorises; each output still sums its taps in order
 // from -r to r (float products, double sums), as a per-output loop would.
+__attribute__((target_clones("arch=x86-64-v3", "default")))
 void convolve_line(const float* in, float* out, std::size_t n, const std::vector<float>& k) {
     const int r = static_cast<int>(k.size() / 2);
     const auto last = static_cast<std::ptrdiff_t>(n) - 1;
@@ -58,6 +59,7 @@ void convolve_line(const float* in, float* out, std::size_t n, const std::vector
 }
 
 // Convolves v in place along one axis (0 x, 1 y, 2 z).
+__attribute__((target_clones("arch=x86-64-v3", "default")))
 void convolve_axis(Volume<float>& v, int axis, const std::vector<float>& k) {
     const Dims d = v.dims();
     if (axis == 0) {
