@@ -5,136 +5,12 @@
 #include <cmath>
 #include <vector>
 
+#include "preprocess/components.hpp"
 #include "tomodem/preprocess.hpp"
 
 namespace tomodem {
 
 namespace {
-
-// 6-connected components of the member voxels ((binary != 0) == fg and not
-// excluded), labelled by row runs: each row's runs of members are joined
-// (union-find) with the overlapping runs of the row before it and of the
-// same row in the slice before. A component is open when one of its voxels
-// lies on the image border or has an excluded face neighbour. Far faster
-// than a voxel-by-voxel search: the bead pile is one component of millions
-// of voxels but of only a few hundred thousand runs.
-struct Run {
-    std::uint32_t a, b;  // first and last x of the run
-};
-struct Components {
-    std::vector<Run> runs;                 // by row (k ny + j), then x
-    std::vector<std::size_t> row_first;    // runs of row r: [row_first[r], row_first[r + 1])
-    std::vector<std::uint32_t> root;       // per run, its component's root run
-    std::vector<std::uint64_t> size;       // per root run, the component's voxels
-    std::vector<uint8_t> open;             // per root run
-};
-
-std::vector<Run> row_runs(const uint8_t* row, std::size_t nx, bool fg, const uint8_t* excluded_row) {
-    std::vector<Run> out;
-    std::size_t i = 0;
-    auto member = [&](std::size_t x) { return (row[x] != 0) == fg && !(excluded_row && excluded_row[x]); };
-    while (i < nx) {
-        while (i < nx && !member(i)) ++i;
-        if (i == nx) break;
-        const std::size_t a = i;
-        while (i < nx && member(i)) ++i;
-        out.push_back({static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(i - 1)});
-    }
-    return out;
-}
-
-Components label_components(const Volume<uint8_t>& b, bool fg, const std::vector<uint8_t>* excluded) {
-    const Dims d = b.dims();
-    const std::size_t rows = d.ny * d.nz;
-    Components c;
-    c.row_first.assign(rows + 1, 0);
-    {
-        std::vector<std::vector<Run>> per_row(rows);
-#pragma omp parallel for schedule(static)
-        for (std::ptrdiff_t r = 0; r < static_cast<std::ptrdiff_t>(rows); ++r)
-            per_row[r] = row_runs(b.data() + std::size_t(r) * d.nx, d.nx, fg,
-                                  excluded ? excluded->data() + std::size_t(r) * d.nx : nullptr);
-        for (std::size_t r = 0; r < rows; ++r) c.row_first[r + 1] = c.row_first[r] + per_row[r].size();
-        c.runs.reserve(c.row_first[rows]);
-        for (auto& v : per_row) c.runs.insert(c.runs.end(), v.begin(), v.end());
-    }
-    const std::size_t n = c.runs.size();
-    std::vector<std::uint32_t> parent(n);
-    for (std::size_t t = 0; t < n; ++t) parent[t] = static_cast<std::uint32_t>(t);
-    auto find = [&](std::uint32_t x) {
-        while (parent[x] != x) x = parent[x] = parent[parent[x]];
-        return x;
-    };
-    auto unite = [&](std::uint32_t x, std::uint32_t y) {
-        x = find(x), y = find(y);
-        if (x != y) parent[std::max(x, y)] = std::min(x, y);
-    };
-    // Joins the overlapping runs of rows r and q.
-    auto join = [&](std::size_t r, std::size_t q) {
-        std::size_t s = c.row_first[r], t = c.row_first[q];
-        const std::size_t se = c.row_first[r + 1], te = c.row_first[q + 1];
-        while (s < se && t < te) {
-            const Run &A = c.runs[s], &B = c.runs[t];
-            if (A.a <= B.b && B.a <= A.b) unite(static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(t));
-            if (A.b < B.b) ++s;
-            else ++t;
-        }
-    };
-    for (std::size_t k = 0; k < d.nz; ++k)
-        for (std::size_t j = 0; j < d.ny; ++j) {
-            const std::size_t r = k * d.ny + j;
-            if (j > 0) join(r, r - 1);
-            if (k > 0) join(r, r - d.ny);
-        }
-    c.root.resize(n);
-    c.size.assign(n, 0);
-    c.open.assign(n, 0);
-    const uint8_t* ex = excluded ? excluded->data() : nullptr;
-    // Whether an excluded voxel of row q lies in [a, b].
-    auto excluded_in = [&](std::size_t q, std::uint32_t a, std::uint32_t b) {
-        const uint8_t* e = ex + q * d.nx;
-        for (std::uint32_t x = a; x <= b; ++x)
-            if (e[x]) return true;
-        return false;
-    };
-    for (std::size_t k = 0; k < d.nz; ++k)
-        for (std::size_t j = 0; j < d.ny; ++j) {
-            const std::size_t r = k * d.ny + j;
-            const bool border_row = j == 0 || k == 0 || j + 1 == d.ny || k + 1 == d.nz;
-            for (std::size_t t = c.row_first[r]; t < c.row_first[r + 1]; ++t) {
-                const Run& R = c.runs[t];
-                const std::uint32_t root = find(static_cast<std::uint32_t>(t));
-                c.root[t] = root;
-                c.size[root] += R.b - R.a + 1;
-                bool open = border_row || R.a == 0 || R.b + 1 == d.nx;
-                if (!open && ex) {
-                    const std::uint8_t* e = ex + r * d.nx;
-                    open = e[R.a - 1] || e[R.b + 1] || excluded_in(r - 1, R.a, R.b) || excluded_in(r + 1, R.a, R.b) ||
-                           excluded_in(r - d.ny, R.a, R.b) || excluded_in(r + d.ny, R.a, R.b);
-                }
-                if (open) c.open[root] = 1;
-            }
-        }
-    return c;
-}
-
-// Sets to value every voxel of the components keep(size, open) selects;
-// returns {components, voxels}.
-template <class Keep>
-std::pair<std::uint64_t, std::uint64_t> set_components(Volume<uint8_t>& b, const Components& c, uint8_t value, Keep keep) {
-    std::uint64_t comps = 0, voxels = 0;
-    const std::size_t rows = c.row_first.size() - 1;
-    for (std::size_t t = 0; t < c.runs.size(); ++t)
-        if (c.root[t] == t && keep(c.size[t], c.open[t] != 0)) ++comps, voxels += c.size[t];
-    for (std::size_t r = 0; r < rows; ++r)
-        for (std::size_t t = c.row_first[r]; t < c.row_first[r + 1]; ++t) {
-            const std::uint32_t root = c.root[t];
-            if (!keep(c.size[root], c.open[root] != 0)) continue;
-            uint8_t* row = b.data() + r * b.nx();
-            std::fill(row + c.runs[t].a, row + c.runs[t].b + 1, value);
-        }
-    return {comps, voxels};
-}
 
 std::vector<std::array<int, 3>> ball_offsets(double r) {
     std::vector<std::array<int, 3>> o;
@@ -186,14 +62,21 @@ Volume<uint8_t> morph(const Volume<uint8_t>& b, const std::vector<std::array<int
 }  // namespace
 
 std::pair<std::uint64_t, std::uint64_t> remove_small_components(Volume<uint8_t>& binary, std::uint64_t min_voxels) {
-    const Components c = label_components(binary, true, nullptr);
-    return set_components(binary, c, 0, [&](std::uint64_t size, bool) { return size < min_voxels; });
+    const uint8_t* v = binary.data();
+    const Components c = label_components(
+        binary.dims(), [v](std::size_t p) { return v[p] != 0; }, [](std::size_t) { return false; }, true);
+    return set_components(binary.data(), binary.nx(), c, 0, [&](std::uint64_t size, bool) { return size < min_voxels; });
 }
 
 std::pair<std::uint64_t, std::uint64_t> fill_enclosed_air(Volume<uint8_t>& binary, std::uint64_t max_voxels,
                                                            const std::vector<uint8_t>* excluded) {
-    const Components c = label_components(binary, false, excluded);
-    return set_components(binary, c, 255, [&](std::uint64_t size, bool open) { return !open && size <= max_voxels; });
+    const uint8_t* v = binary.data();
+    const uint8_t* ex = excluded ? excluded->data() : nullptr;
+    const Components c = label_components(
+        binary.dims(), [v, ex](std::size_t p) { return v[p] == 0 && !(ex && ex[p]); },
+        [ex](std::size_t q) { return ex && ex[q]; }, true);
+    return set_components(binary.data(), binary.nx(), c, 255,
+                          [&](std::uint64_t size, bool open) { return !open && size <= max_voxels; });
 }
 
 std::uint64_t open_binary(Volume<uint8_t>& binary, double r_vox) {

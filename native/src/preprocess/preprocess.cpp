@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "preprocess/components.hpp"
 #include "tomodem/preprocess.hpp"
 
 namespace tomodem {
@@ -386,29 +387,16 @@ std::vector<uint8_t> exclude_bright(const Volume<float>& sm, std::vector<uint8_t
         }
         bright.swap(out);
     }
-    // 2 = grown bright inside voxel reached from the outside (6-connected).
-    auto for_neighbours = [&](std::size_t p, auto&& f) { for_each_face_neighbour(d, p, f); };
-    std::vector<std::size_t> queue;
-    for (std::size_t k = 0; k < d.nz; ++k)
-        for (std::size_t j = 0; j < ny; ++j)
-            for (std::size_t i = 0; i < nx; ++i) {
-                const std::size_t p = k * sz + j * nx + i;
-                if (!bright[p] || !inside[p]) continue;
-                const bool seed = (i > 0 && !inside[p - 1]) || (i + 1 < nx && !inside[p + 1]) ||
-                                  (j > 0 && !inside[p - nx]) || (j + 1 < ny && !inside[p + nx]) ||
-                                  (k > 0 && !inside[p - sz]) || (k + 1 < d.nz && !inside[p + sz]);
-                if (seed) bright[p] = 2, queue.push_back(p);
-            }
-    for (std::size_t h = 0; h < queue.size(); ++h)
-        for_neighbours(queue[h], [&](std::size_t q) {
-            if (bright[q] == 1 && inside[q]) bright[q] = 2, queue.push_back(q);
-        });
+    // The grown bright inside components (6-connected) with a voxel next to
+    // the outside leave the inside.
+    const uint8_t* B = bright.data();
+    uint8_t* I = inside.data();
+    const Components c = label_components(
+        d, [B, I](std::size_t p) { return B[p] != 0 && I[p] != 0; }, [I](std::size_t q) { return I[q] == 0; }, false);
+    set_components(I, nx, c, 0, [](std::uint64_t, bool open) { return open; });
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t k = 0; k < nz; ++k)
-        for (std::size_t p = std::size_t(k) * sz; p < std::size_t(k + 1) * sz; ++p) {
-            if (bright[p] == 2) inside[p] = 0;
-            core[p] = core[p] && inside[p];
-        }
+        for (std::size_t p = std::size_t(k) * sz; p < std::size_t(k + 1) * sz; ++p) core[p] = core[p] && inside[p];
     return core;
 }
 
