@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <numeric>
@@ -216,6 +217,29 @@ void normal_equations(const double* J, const double* w, const double* res, std::
     }
 }
 
+// The value of rank k among the m non-negative numbers at a (what
+// nth_element gives; a is reordered): the numbers are bucketed by their
+// exponent (the top 12 bits), and only the bucket holding rank k is
+// partially sorted, a third or so of them.
+double rank_value(double* a, std::size_t m, std::size_t k) {
+    std::uint32_t count[2048] = {};
+    auto bucket = [](double x) {
+        std::uint64_t b;
+        std::memcpy(&b, &x, sizeof b);
+        return static_cast<std::uint32_t>(b >> 52) & 2047u;
+    };
+    for (std::size_t t = 0; t < m; ++t) ++count[bucket(a[t])];
+    std::size_t below = 0;
+    std::uint32_t e = 0;
+    while (below + count[e] <= k) below += count[e++];
+    std::size_t n = 0;
+    for (std::size_t t = 0; t < m; ++t)
+        if (bucket(a[t]) == e) std::swap(a[n++], a[t]);
+    const auto r = static_cast<std::ptrdiff_t>(k - below);
+    std::nth_element(a, a + r, a + n);
+    return a[r];
+}
+
 // Robust Levenberg-Marquardt on (cx, cy, cz, R, s, f, b_in, b_out).
 // One model evaluation per sample and trial step: it yields the residual
 // and the Jacobian row, both kept when the step is accepted, so the Huber
@@ -248,8 +272,7 @@ Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double
         const std::size_t stride = (res.size() + 4095) / 4096;
         std::size_t m = 0;
         for (std::size_t t = 0; t < res.size(); t += stride) a[m++] = std::abs(res[t]);
-        std::nth_element(a.begin(), a.begin() + m / 2, a.begin() + m);
-        const double scale = std::max(1e-9, 1.4826 * a[m / 2]);
+        const double scale = std::max(1e-9, 1.4826 * rank_value(a.data(), m, m / 2));
         const double k = 2.0 * scale;  // Huber
         const double* pr = res.data();
         double* pw = w.data();
