@@ -236,6 +236,7 @@ private:
     std::vector<int> cand_;     // pairs within reach this step (one-thread path)
     std::vector<std::vector<int>> thread_cand_;  // the same, per thread
     std::vector<std::vector<BeadSum>> thread_acc_;  // per-bead sums of each thread's share of the pairs
+    std::vector<std::vector<PairSlot>> thread_pairs_;  // a rebuild's pairs, per thread's range of beads
     // The team's shares, by bead: thread t takes the beads [bead, bead'),
     // their pairs (as i), their wall contacts and their integration, so the
     // state a thread writes is mostly the state it reads next step (a bead
@@ -315,28 +316,52 @@ void Engine::rebuild() {
             const long c = (cell_of(i, 2) * dim[1] + cell_of(i, 1)) * dim[0] + cell_of(i, 0);
             next[i] = head[c], head[c] = i;
         }
-        for (int i : live) {
-            const std::size_t first = np.size();
-            const long ci = cell_of(i, 0), cj = cell_of(i, 1), ck = cell_of(i, 2);
-            for (long dk = -1; dk <= 1; ++dk)
-                for (long dj = -1; dj <= 1; ++dj)
-                    for (long di = -1; di <= 1; ++di) {
-                        const long a = ci + di, b = cj + dj, c = ck + dk;
-                        if (a < 0 || b < 0 || c < 0 || a >= dim[0] || b >= dim[1] || c >= dim[2]) continue;
-                        for (int j = head[(c * dim[1] + b) * dim[0] + a]; j >= 0; j = next[j]) {
-                            if (j <= i || (fixed_[i] && fixed_[j])) continue;
-                            const V3 d = state_[i].x - state_[j].x;
-                            const double reach = state_[i].r + state_[j].r + skin_;
-                            if (dot(d, d) < reach * reach) {
-                                PairSlot ps;
-                                ps.i = i, ps.j = j;
-                                np.push_back(ps);
+        // The pairs of beads live[a0 .. a1) in (i, j) order, appended to out.
+        auto search = [&](std::size_t a0, std::size_t a1, std::vector<PairSlot>& out) {
+            for (std::size_t a = a0; a < a1; ++a) {
+                const int i = live[a];
+                const std::size_t first = out.size();
+                const long ci = cell_of(i, 0), cj = cell_of(i, 1), ck = cell_of(i, 2);
+                for (long dk = -1; dk <= 1; ++dk)
+                    for (long dj = -1; dj <= 1; ++dj)
+                        for (long di = -1; di <= 1; ++di) {
+                            const long ca = ci + di, cb = cj + dj, cc = ck + dk;
+                            if (ca < 0 || cb < 0 || cc < 0 || ca >= dim[0] || cb >= dim[1] || cc >= dim[2]) continue;
+                            for (int j = head[(cc * dim[1] + cb) * dim[0] + ca]; j >= 0; j = next[j]) {
+                                if (j <= i || (fixed_[i] && fixed_[j])) continue;
+                                const V3 d = state_[i].x - state_[j].x;
+                                const double reach = state_[i].r + state_[j].r + skin_;
+                                if (dot(d, d) < reach * reach) {
+                                    PairSlot ps;
+                                    ps.i = i, ps.j = j;
+                                    out.push_back(ps);
+                                }
                             }
                         }
-                    }
-            // Beads i come in increasing order: sorting each one's partners
-            // orders the whole list by (i, j).
-            std::sort(np.begin() + first, np.end(), [](const PairSlot& a, const PairSlot& b) { return a.j < b.j; });
+                // Beads i come in increasing order: sorting each one's partners
+                // orders the whole list by (i, j).
+                std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
+                          [](const PairSlot& x, const PairSlot& y) { return x.j < y.j; });
+            }
+        };
+        if (step_on_team_ && threads_ > 1) {
+            // On the team: each thread a contiguous range of the beads, the
+            // ranges' lists joined in order (the same list).
+            thread_pairs_.resize(static_cast<std::size_t>(threads_));
+#pragma omp parallel num_threads(threads_)
+            {
+                const int nt = omp_get_num_threads(), t = omp_get_thread_num();
+                std::vector<PairSlot> mine;  // a local vector: the threads' headers would share a cache line
+                mine.swap(thread_pairs_[t]);
+                mine.clear();
+                search(live.size() * t / nt, live.size() * (t + 1) / nt, mine);
+                mine.swap(thread_pairs_[t]);
+#pragma omp barrier
+#pragma omp single
+                for (int u = 0; u < nt; ++u) np.insert(np.end(), thread_pairs_[u].begin(), thread_pairs_[u].end());
+            }
+        } else {
+            search(0, live.size(), np);
         }
     }
     // Keep the tangential history of contacts that persist.
