@@ -36,7 +36,10 @@ PY
 if ((QUICK)); then settle=0.02; open=0.02; else settle=0.07; open=0.23; fi
 dt=1e-5
 steps=$(awk -v a="$settle" -v b="$open" -v dt="$dt" 'BEGIN { printf "%d", (a + b) / dt + 0.5 }')
-r=$( ((QUICK)) && reps short || reps long )
+# TomoDEM's runs are short beside LIGGGHTS' set-up: 5 interleaved runs per
+# thread count on a full run (one run of a noisy shared machine can be 15 %
+# off), 3 with --quick
+rt=$( ((QUICK)) && echo 3 || echo 5 )
 d45=$(phantom_cached 4_5 4_5_v50 --voxel-um 50)
 d3b=$(phantom_cached 3b_1 3b_1_v50 --voxel-um 50)
 "$T" scene "$d45/truth.csv" "$d45/container.json" --preset S4_5 --out "$WORK/dem_S4_5.json" >/dev/null
@@ -58,7 +61,7 @@ for sc in S4_5 S3b_1; do
   ps=$((n * steps))
   declare -A wall=() cpu=() loop=() rss=()
   # TomoDEM, 1 and 2 threads interleaved run by run, medians
-  for ((k = 1; k <= r; k++)); do
+  for ((k = 1; k <= rt; k++)); do
     for th in 1 2; do
       o="$WORK/dem_${sc}_t$th"; rm -rf "$o"
       measure "$o.$k" "$T" simulate "$scene" --out "$o" --threads "$th" --energy-every-s 1
@@ -90,7 +93,7 @@ for sc in S4_5 S3b_1; do
   fi
   for th in 1 2; do
     rl=""; [[ -n "${loop[l$th]:-}" ]] && rl=$(ratio "${loop[l$th]}" "${loop[t$th]}")
-    printf '| %s (%s beads) | tomodem simulate | %s | %s | %s | %s | %.3g | %.3g M | %.3g M | %s | %s |\n' "$sc" "$n" "$th" "$r" \
+    printf '| %s (%s beads) | tomodem simulate | %s | %s | %s | %s | %.3g | %.3g M | %.3g M | %s | %s |\n' "$sc" "$n" "$th" "$rt" \
       "${wall[t$th]}" "${cpu[t$th]}" "${loop[t$th]}" \
       "$(awk -v p="$ps" -v w="${loop[t$th]}" 'BEGIN { print p / w / 1e6 }')" \
       "$(awk -v p="$ps" -v w="${cpu[t$th]}" 'BEGIN { print p / w / 1e6 }')" "$rl" "${rss[t$th]}"
@@ -109,7 +112,7 @@ for sc in S4_5 S3b_1; do
   fi
 done
 echo
-echo "Particle-steps = beads in the scene × steps, the same count for both engines (TomoDEM integrates only the free beads; immobilised and discharged ones cost it nothing). Loop: the integration alone (TomoDEM's summary.json \`wall_s\`, LIGGGHTS' \"Loop time\" lines); CPU: user + sys of the whole process from getrusage (\`/usr/bin/time\`; with 2 threads the two threads' sum, so per-CPU-second figures measure efficiency and loop wall figures the speed-up). LIGGGHTS / TomoDEM > 1: TomoDEM faster. TomoDEM: $r interleaved runs per thread count, medians; LIGGGHTS runs once (its set-up, pair tables of hundreds of atom types and STL meshes, dominates its wall and CPU time)."
+echo "Particle-steps = beads in the scene × steps, the same count for both engines (TomoDEM integrates only the free beads; immobilised and discharged ones cost it nothing). Loop: the integration alone (TomoDEM's summary.json \`wall_s\`, LIGGGHTS' \"Loop time\" lines); CPU: user + sys of the whole process from getrusage (\`/usr/bin/time\`; with 2 threads the two threads' sum, so per-CPU-second figures measure efficiency and loop wall figures the speed-up). LIGGGHTS / TomoDEM > 1: TomoDEM faster. TomoDEM: $rt interleaved runs per thread count, medians; LIGGGHTS runs once (its set-up, pair tables of hundreds of atom types and STL meshes, dominates its wall and CPU time)."
 if [[ -s "$WORK/dem_lig_notes.txt" ]]; then echo; cat "$WORK/dem_lig_notes.txt"; echo "(Different integrators: docs/validation-liggghts.md.)"; rm -f "$WORK/dem_lig_notes.txt"; fi
 ((have_lig)) || { echo; echo "LIGGGHTS peer not run: \`liggghts\` / \`mpirun\` missing."; }
 echo

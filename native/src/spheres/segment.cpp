@@ -276,9 +276,12 @@ SegmentResult segment_file(const std::string& path, const SegmentOptions& opt, c
         }
         const Dims o{(d.nx + K - 1) / K, (d.ny + K - 1) / K, (d.nz + K - 1) / K};
         Volume<float> out(o, Spacing{sp.x * K, sp.y * K, sp.z * K});
+        // One slab buffer for the whole stack: a fresh one per block of K
+        // slices (40 MB at the paper's size) cost 20 s of page faults.
+        Volume<float> slab;
         for (std::size_t kk = 0; kk < o.nz; ++kk) {
             const std::size_t k0 = kk * K, n = std::min<std::size_t>(K, d.nz - k0);
-            Volume<float> slab = reader->read_slab<float>(k0, n);
+            reader->read_slab<float>(k0, n, slab);
             slab.set_spacing(sp);
             Volume<float> ds = downsample_mean(slab, K);
             std::copy(ds.slice(0), ds.slice(0) + o.slice(), out.slice(kk));
