@@ -435,12 +435,18 @@ Shell gather(const At& at, const Geometry& G, const Fit& p, double w, std::size_
             }
         }
         const double y = (r.j + 0.5) * sp.y, z = (r.k + 0.5) * sp.z;
-        for (std::ptrdiff_t i = r.a; i <= r.b; ++i) {
-            if (skip) {
-                --skip;
-                continue;
-            }
-            skip = stride - 1;
+        // Every stride-th voxel of the shell, counted across runs: the kept
+        // ones are stepped to directly (a paper-size shell holds a million
+        // voxels for 40,000 samples).
+        const auto len = static_cast<std::size_t>(r.b - r.a + 1);
+        if (skip >= len) {
+            skip -= len;
+            S.end_row(y, z);
+            continue;
+        }
+        const std::size_t first = skip, last = first + (len - 1 - first) / stride * stride;  // offsets kept
+        skip = stride - 1 - (len - 1 - last);  // left to skip in the next run
+        for (auto i = r.a + static_cast<std::ptrdiff_t>(first); i <= r.b; i += static_cast<std::ptrdiff_t>(stride)) {
             const double x = (i + 0.5) * sp.x;
             if (cont) {
                 const auto& a = cont->axis_point_um;
