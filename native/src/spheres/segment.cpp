@@ -276,16 +276,27 @@ SegmentResult segment_file(const std::string& path, const SegmentOptions& opt, c
         }
         const Dims o{(d.nx + K - 1) / K, (d.ny + K - 1) / K, (d.nz + K - 1) / K};
         Volume<float> out(o, Spacing{sp.x * K, sp.y * K, sp.z * K});
-        // One slab buffer for the whole stack: a fresh one per block of K
-        // slices (40 MB at the paper's size) cost 20 s of page faults.
-        Volume<float> slab;
-        for (std::size_t kk = 0; kk < o.nz; ++kk) {
-            const std::size_t k0 = kk * K, n = std::min<std::size_t>(K, d.nz - k0);
-            reader->read_slab<float>(k0, n, slab);
-            slab.set_spacing(sp);
-            Volume<float> ds = downsample_mean(slab, K);
-            std::copy(ds.slice(0), ds.slice(0) + o.slice(), out.slice(kk));
-            if ((kk & 15) == 0) progress.sub(0.0, 0.05, "read").report(double(kk) / double(o.nz));
+        // Blocks of K slices read in the file's own voxel type (the block
+        // mean sums them as doubles: the same sums as of their float copies,
+        // without writing 4 bytes a voxel first) into one slab buffer for the
+        // whole stack (a fresh one per block, 40 MB at the paper's size, cost
+        // 20 s of page faults).
+        auto read_all = [&](auto type_tag) {
+            using T = decltype(type_tag);
+            Volume<T> slab;
+            for (std::size_t kk = 0; kk < o.nz; ++kk) {
+                const std::size_t k0 = kk * K, n = std::min<std::size_t>(K, d.nz - k0);
+                reader->read_slab<T>(k0, n, slab);
+                slab.set_spacing(sp);
+                Volume<float> ds = downsample_mean(slab, K);
+                std::copy(ds.slice(0), ds.slice(0) + o.slice(), out.slice(kk));
+                if ((kk & 15) == 0) progress.sub(0.0, 0.05, "read").report(double(kk) / double(o.nz));
+            }
+        };
+        switch (reader->info().type) {
+            case VoxelType::U8: read_all(std::uint8_t{}); break;
+            case VoxelType::U16: read_all(std::uint16_t{}); break;
+            case VoxelType::F32: read_all(float{}); break;
         }
         return out;
     };
