@@ -191,8 +191,9 @@ private:
     // Pairs k0 .. k1-1 in index order: each pair that touches this step adds
     // its impulses to its two beads' sums in acc, in pair order; a pair k
     // with store[k] set (store may be null: none) also keeps them in
-    // pair_out_[k], whose overlap_rel is -1 for a pair that does not touch. Four at a time in the vector kernel where it runs,
-    // the scalar code for lanes that enter or leave contact within the step.
+    // pair_out_[k], whose overlap_rel is -1 for a pair that does not touch.
+    // Four at a time in the vector kernel where it runs, the scalar code for
+    // lanes that enter or leave contact within the step.
     void pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, const dem::PairKernelState& st,
                     BeadSum* acc, const char* store);
     bool wall_impulse(WallSlot& p, Impulse& out, double& max_ov) const;
@@ -782,9 +783,9 @@ void Engine::step() {
             std::vector<int>& cand = thread_cand_[t];
             double my_max = 0.0;
             // Each thread sums its share of the pairs into its own per-bead
-            // sums, as the one-thread path does. Threads after the first also
-            // keep each pair's impulses: a bead whose contacts fall in two
-            // shares continues the first share's sum with them, in pair order.
+            // sums, as the one-thread path does, and keeps the impulses of the
+            // pairs pair_store_ marks: a bead whose first pair lies in an
+            // earlier share continues that share's sum with them, in pair order.
             std::vector<BeadSum>& mine = thread_acc_[t];
             mine.resize(n);
             if (sh.touched_hi >= sh.bead) std::fill(mine.begin() + sh.bead, mine.begin() + sh.touched_hi + 1, BeadSum{});

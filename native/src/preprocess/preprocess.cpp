@@ -465,14 +465,16 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
     // paper's noise the rule below ends there, and the image is then smoothed
     // once, not twice (medium: 0.3 s of CPU).
     const double s0 = opt.sigma_um >= 0 ? opt.sigma_um : blocked ? s_block : 1.0 * vox;
-    Volume<float> sm = denoise(gray, opt.denoise, s0, rep.noise_sigma);
-    rep.sigma_um = s0;
+    Volume<float> sm;
+    // The smoothed image at width sigma, and the two phases' levels in it.
+    auto smooth = [&](double sigma) {
+        sm = denoise(gray, opt.denoise, sigma, rep.noise_sigma);
+        rep.sigma_um = sigma;
+        rep.levels = isodata_levels(sample_inside(sm, nullptr, 0, d.nz, 4000000));
+        judge_phases(rep.levels, residual_noise(opt.denoise, sigma, rep.noise_sigma, s));
+    };
+    smooth(s0);
     progress.report(0.2);
-    {
-        const auto sample = sample_inside(sm, nullptr, 0, d.nz, 4000000);
-        rep.levels = isodata_levels(sample);
-        judge_phases(rep.levels, residual_noise(opt.denoise, s0, rep.noise_sigma, s));
-    }
     if (opt.sigma_um < 0 && !blocked && opt.denoise != DenoiseMethod::None) {
         // Width that leaves a residual noise of a tenth of the contrast: the
         // noise of a 3D Gaussian mean falls as (4 pi)^(3/4) sigma^(3/2). An
@@ -483,13 +485,7 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
             const double want = std::pow(12.0 * rep.noise_sigma / (std::pow(4 * std::numbers::pi, 0.75) * c), 2.0 / 3.0);
             s1 = std::clamp(want, 1.0, 3.0) * vox;
         }
-        if (std::abs(s1 - s0) > 0.15 * vox) {
-            sm = denoise(gray, opt.denoise, s1, rep.noise_sigma);
-            rep.sigma_um = s1;
-            const auto sample = sample_inside(sm, nullptr, 0, d.nz, 4000000);
-            rep.levels = isodata_levels(sample);
-            judge_phases(rep.levels, residual_noise(opt.denoise, s1, rep.noise_sigma, s));
-        }
+        if (std::abs(s1 - s0) > 0.15 * vox) smooth(s1);
     }
     progress.report(0.4);
 

@@ -21,39 +21,19 @@
 // adds 2 gray.
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
-#include <cstring>
 #include <numbers>
 #include <vector>
 
+#include "core/rank_value.hpp"
 #include "tomodem/preprocess.hpp"
 
 namespace tomodem {
 
 namespace {
 
-// The value of rank floor(q (n - 1)) of v (what nth_element gives), by a
-// histogram of the top 16 bits of the values' order-preserving keys and a
-// selection among the few values of the one bucket that holds the rank: two
-// passes over a sample of millions instead of a partial sort of it.
-double quantile(const std::vector<float>& v, double q) {
-    const auto k = static_cast<std::size_t>(q * double(v.size() - 1));
-    auto key = [](float f) {
-        std::uint32_t b;
-        std::memcpy(&b, &f, sizeof b);
-        return (b & 0x80000000u) ? ~b : b | 0x80000000u;  // increasing with f
-    };
-    std::vector<std::size_t> count(65536, 0);
-    for (float f : v) ++count[key(f) >> 16];
-    std::size_t below = 0, bucket = 0;
-    while (below + count[bucket] <= k) below += count[bucket++];
-    std::vector<float> in_bucket;
-    in_bucket.reserve(count[bucket]);
-    for (float f : v)
-        if ((key(f) >> 16) == bucket) in_bucket.push_back(f);
-    const auto r = static_cast<std::ptrdiff_t>(k - below);
-    std::nth_element(in_bucket.begin(), in_bucket.begin() + r, in_bucket.end());
-    return in_bucket[static_cast<std::size_t>(r)];
+// The value of rank floor(q (n - 1)) of v (v is reordered).
+double quantile(std::vector<float>& v, double q) {
+    return rank_value<16>(v.data(), v.size(), static_cast<std::size_t>(q * double(v.size() - 1)));
 }
 
 }  // namespace

@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 #include <numbers>
 #include <numeric>
 
+#include "core/rank_value.hpp"
 #include "tomodem/eigen.hpp"
 #include "tomodem/normal_cdf.hpp"
 #include "tomodem/preprocess.hpp"
@@ -217,29 +217,6 @@ void normal_equations(const double* J, const double* w, const double* res, std::
     }
 }
 
-// The value of rank k among the m non-negative numbers at a (what
-// nth_element gives; a is reordered): the numbers are bucketed by their
-// exponent (the top 12 bits), and only the bucket holding rank k is
-// partially sorted, a third or so of them.
-double rank_value(double* a, std::size_t m, std::size_t k) {
-    std::uint32_t count[2048] = {};
-    auto bucket = [](double x) {
-        std::uint64_t b;
-        std::memcpy(&b, &x, sizeof b);
-        return static_cast<std::uint32_t>(b >> 52) & 2047u;
-    };
-    for (std::size_t t = 0; t < m; ++t) ++count[bucket(a[t])];
-    std::size_t below = 0;
-    std::uint32_t e = 0;
-    while (below + count[e] <= k) below += count[e++];
-    std::size_t n = 0;
-    for (std::size_t t = 0; t < m; ++t)
-        if (bucket(a[t]) == e) std::swap(a[n++], a[t]);
-    const auto r = static_cast<std::ptrdiff_t>(k - below);
-    std::nth_element(a, a + r, a + n);
-    return a[r];
-}
-
 // Robust Levenberg-Marquardt on (cx, cy, cz, R, s, f, b_in, b_out).
 // One model evaluation per sample and trial step: it yields the residual
 // and the Jacobian row, both kept when the step is accepted, so the Huber
@@ -272,7 +249,7 @@ Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double
         const std::size_t stride = (res.size() + 4095) / 4096;
         std::size_t m = 0;
         for (std::size_t t = 0; t < res.size(); t += stride) a[m++] = std::abs(res[t]);
-        const double scale = std::max(1e-9, 1.4826 * rank_value(a.data(), m, m / 2));
+        const double scale = std::max(1e-9, 1.4826 * rank_value<12>(a.data(), m, m / 2));
         const double k = 2.0 * scale;  // Huber
         const double* pr = res.data();
         double* pw = w.data();
@@ -344,14 +321,13 @@ __attribute__((target_clones("arch=x86-64-v3", "default")))
 void add_neighbours(Shell& S, const std::vector<const Fit*>& nbrs) {
     thread_local std::vector<std::uint32_t> idx;
     thread_local std::vector<double> d2s, P, F;  // squared distances of the listed samples, their P and F
-    const std::size_t rows = S.row_z.size();
     for (const Fit* nb : nbrs) {
         const double reach = nb->R + 6 * nb->s;
         const double cx = nb->c[0], cy = nb->c[1], cz = nb->c[2], R = nb->R, s = nb->s, f = nb->f;
         const auto r0 = std::lower_bound(S.row_z.begin(), S.row_z.end(), cz - reach) - S.row_z.begin();
         const auto r1 = std::upper_bound(S.row_z.begin(), S.row_z.end(), cz + reach) - S.row_z.begin();
         std::size_t m = 0;
-        for (auto r = static_cast<std::size_t>(r0); r < static_cast<std::size_t>(r1) && r < rows; ++r) {
+        for (auto r = static_cast<std::size_t>(r0); r < static_cast<std::size_t>(r1); ++r) {
             const double dy = S.row_y[r] - cy, dz = S.row_z[r] - cz;
             if (dy * dy + dz * dz > reach * reach) continue;  // no sample of the row within reach
             const std::uint32_t t0 = S.row_begin[r], t1 = S.row_begin[r + 1];
