@@ -36,3 +36,56 @@ json_get() { /usr/bin/python3 -c 'import json,sys; v=json.load(open(sys.argv[1])
 # load_note: the load average now, for the caveat every section prints.
 load_note() { echo "*Load average at the start of this section: $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores (shared machine).*"; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0) printf "%.2f", a / b; else print "n/a" }'; }
+# DEM sections (50, 51):
+# cpu_of PREFIX: user + sys CPU seconds of a `measure`d run
+cpu_of() { awk -F': ' '/User time|System time/ {s += $2} END {printf "%.3f\n", s}' "$1.time"; }
+# set_protocol SCENE SETTLE_S OPEN_S: the two phases' durations, snapshots only at the end
+set_protocol() {
+  /usr/bin/python3 - "$@" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["phases"][0]["duration_s"], s["phases"][1]["duration_s"] = float(sys.argv[2]), float(sys.argv[3])
+s["snapshot_every_s"] = float(sys.argv[2]) + float(sys.argv[3])
+json.dump(s, open(sys.argv[1], "w"), indent=1)
+PY
+}
+# The two-bead head-on impact of sections 50 and 51: 250 and 325 um beads
+# closing at 0.3 m/s with no gravity, a gap that is no whole number of steps.
+# After the contact the gap grows linearly, so the final state gives both e_n
+# (relative speed out / in) and t_n (exit instant, from the final gap and
+# speed, minus the entry instant g0 / v0) to rounding, whatever the step.
+# impact_scene SRC_SCENE OUT_DIR: OUT_DIR/scene.json with SRC_SCENE's material
+impact_scene() {  # impact_scene SRC_SCENE OUT_DIR
+  /usr/bin/python3 - "$1" "$2" <<'PY'
+import json, os, sys
+src, out = sys.argv[1:3]
+os.makedirs(out, exist_ok=True)
+m = json.load(open(src))["material"]
+with open(os.path.join(out, "beads.csv"), "w") as f:
+    f.write("id,x_um,y_um,z_um,r_um,vx_um_s\n")
+    f.write("1,0,0,5000,250,150000\n")
+    f.write("2,612.3456,0,5000,325,-150000\n")
+json.dump({"beads_csv": "beads.csv",
+           "container": {"axis_point_um": [0, 0, 0], "axis_dir": [0, 0, 1], "radius_um": 1e5,
+                         "bottom_point_um": [0, 0, 0], "bottom_normal": [0, 0, 1],
+                         "hole_radius_um": 0, "hole_depth_um": 0},
+           "material": m, "gravity_m_s2": [0, 0, 0], "time_step_s": 1e-5,
+           "phases": [{"name": "impact", "duration_s": 0.002, "hole": "open"}],
+           "snapshot_every_s": 0.002, "seed": 1}, open(os.path.join(out, "scene.json"), "w"), indent=1)
+PY
+}
+impact() {  # impact OUT_DIR E_N T_N_S: "e_n(rel. error) t_n_ms(rel. error)" from the final state
+  /usr/bin/python3 - "$1/final.csv" "$2" "$3" <<'PY'
+import csv, math, sys
+e_req, t_req = float(sys.argv[2]), float(sys.argv[3])
+b = {int(r["id"]): r for r in csv.DictReader(open(sys.argv[1]))}
+x1, x2 = float(b[1]["x_um"]), float(b[2]["x_um"])
+v1, v2 = float(b[1]["vx_um_s"]), float(b[2]["vx_um_s"])
+v0, g0, T = 300000.0, 612.3456 - 575.0, 0.002   # um/s, um, s
+vout = v2 - v1                     # separating speed after the contact
+gT = (x2 - x1) - 575.0             # final gap
+t_exit = T - gT / vout
+e, t = vout / v0, t_exit - g0 / v0
+print("%.6g(%+.1e) %.6g(%+.1e)" % (e, e / e_req - 1, 1e3 * t, t / t_req - 1))
+PY
+}

@@ -19,18 +19,6 @@ echo "## DEM (\`tomodem simulate\` vs LIGGGHTS 3.8)"
 echo
 load_note
 echo
-# user + sys CPU seconds of a `measure`d run (its /usr/bin/time -v output)
-cpu_of() { awk -F': ' '/User time|System time/ {s += $2} END {printf "%.3f\n", s}' "$1.time"; }
-# set_protocol SCENE SETTLE_S OPEN_S: the two phases' durations, snapshots only at the end
-set_protocol() {
-  /usr/bin/python3 - "$@" <<'PY'
-import json, sys
-s = json.load(open(sys.argv[1]))
-s["phases"][0]["duration_s"], s["phases"][1]["duration_s"] = float(sys.argv[2]), float(sys.argv[3])
-s["snapshot_every_s"] = float(sys.argv[2]) + float(sys.argv[3])
-json.dump(s, open(sys.argv[1], "w"), indent=1)
-PY
-}
 # --quick: the protocol shortened to 0.02 s closed + 0.02 s open (4000 steps,
 # set-up negligible); 0.07 + 0.23 s (30,000 steps) without it.
 if ((QUICK)); then settle=0.02; open=0.02; else settle=0.07; open=0.23; fi
@@ -60,6 +48,9 @@ for sc in S4_5 S3b_1; do
   n=$(/usr/bin/python3 -c 'import csv,json,os,sys; s=json.load(open(sys.argv[1])); print(sum(1 for _ in csv.DictReader(open(os.path.join(os.path.dirname(sys.argv[1]), s["beads_csv"])))))' "$scene")
   ps=$((n * steps))
   declare -A wall=() cpu=() loop=() rss=()
+  # a scratch folder may hold an earlier run's files (5 runs in full mode, 3
+  # with --quick): the medians below must see only this run's
+  rm -f "$WORK/dem_${sc}"_t[12].[0-9]*.* "$WORK/dem_${sc}_pair".[0-9]*.*
   # TomoDEM, 1 and 2 threads interleaved run by run, medians
   for ((k = 1; k <= rt; k++)); do
     for th in 1 2; do
@@ -68,7 +59,18 @@ for sc in S4_5 S3b_1; do
       cpu_of "$o.$k" >"$o.$k.cpu"
       json_get "$o/summary.json" wall_s >"$o.$k.loop"
     done
+    # The machine's own two-core ceiling, measured beside them: the one-thread
+    # run twice at once, one per core. On a VM whose two cores share a
+    # physical core or a host's power budget, each run slows, and no program
+    # can gain more from its second thread than this pair gains together.
+    o="$WORK/dem_${sc}_pair"; rm -rf "$o.a" "$o.b"
+    taskset -c 0 "$T" simulate "$scene" --out "$o.a" --threads 1 --energy-every-s 1 >/dev/null 2>&1 &
+    taskset -c 1 "$T" simulate "$scene" --out "$o.b" --threads 1 --energy-every-s 1 >/dev/null 2>&1
+    wait
+    awk -v a="$(json_get "$o.a/summary.json" wall_s)" -v b="$(json_get "$o.b/summary.json" wall_s)" \
+      'BEGIN { print (a > b ? a : b) }' >"$o.$k.loop"
   done
+  loop[pair]=$(cat "$WORK/dem_${sc}_pair".[0-9]*.loop | median)
   for th in 1 2; do
     o="$WORK/dem_${sc}_t$th"
     for q in wall cpu loop rss; do eval "$q[t$th]=\$(cat \"$o\".[0-9]*.$q | median)"; done
@@ -98,6 +100,9 @@ for sc in S4_5 S3b_1; do
       "$(awk -v p="$ps" -v w="${loop[t$th]}" 'BEGIN { print p / w / 1e6 }')" \
       "$(awk -v p="$ps" -v w="${cpu[t$th]}" 'BEGIN { print p / w / 1e6 }')" "$rl" "${rss[t$th]}"
   done
+  awk -v sc="$sc" -v t1="${loop[t1]}" -v t2="${loop[t2]}" -v tp="${loop[pair]}" -v rt="$rt" 'BEGIN {
+    printf "%s two-core ceiling: two one-thread runs at once (one per core) took %.3g s (the slower; median of %d), against %.3g s alone: this machine gave its two cores together %.2fx one core'"'"'s throughput, against TomoDEM'"'"'s 2-thread speed-up of %.2fx.\n", sc, tp, rt, t1, 2 * t1 / tp, t1 / t2
+  }' >>"$WORK/dem_ceiling_notes.txt"
   if ((lig)); then
     for np in 1 2; do
       [[ -n "${loop[l$np]:-}" ]] || continue
@@ -113,6 +118,7 @@ for sc in S4_5 S3b_1; do
 done
 echo
 echo "Particle-steps = beads in the scene × steps, the same count for both engines (TomoDEM integrates only the free beads; immobilised and discharged ones cost it nothing). Loop: the integration alone (TomoDEM's summary.json \`wall_s\`, LIGGGHTS' \"Loop time\" lines); CPU: user + sys of the whole process from getrusage (\`/usr/bin/time\`; with 2 threads the two threads' sum, so per-CPU-second figures measure efficiency and loop wall figures the speed-up). LIGGGHTS / TomoDEM > 1: TomoDEM faster. TomoDEM: $rt interleaved runs per thread count, medians; LIGGGHTS runs once (its set-up, pair tables of hundreds of atom types and STL meshes, dominates its wall and CPU time)."
+if [[ -s "$WORK/dem_ceiling_notes.txt" ]]; then echo; sed 's/$/\n/' "$WORK/dem_ceiling_notes.txt"; rm -f "$WORK/dem_ceiling_notes.txt"; fi
 if [[ -s "$WORK/dem_lig_notes.txt" ]]; then echo; cat "$WORK/dem_lig_notes.txt"; echo "(Different integrators: docs/validation-liggghts.md.)"; rm -f "$WORK/dem_lig_notes.txt"; fi
 ((have_lig)) || { echo; echo "LIGGGHTS peer not run: \`liggghts\` / \`mpirun\` missing."; }
 echo
@@ -133,43 +139,7 @@ else
   set_protocol "$WORK/dem_dt_scene.json" 0.07 0.23
   dtdesc="the S4_5 scene (1105 beads), 0.07 s closed + 0.23 s open"
 fi
-# Two-bead head-on impact under the same law: 250 and 325 um beads closing at
-# 0.3 m/s with no gravity, a gap that is no whole number of steps. After the
-# contact the gap grows linearly, so the final state gives both e_n (relative
-# speed out / in) and t_n (exit instant, from the final gap and speed, minus
-# the entry instant g0 / v0) to rounding, whatever the step.
-/usr/bin/python3 - "$WORK/dem_dt_scene.json" "$WORK/dem_impact" <<'PY'
-import json, os, sys
-src, out = sys.argv[1:3]
-os.makedirs(out, exist_ok=True)
-m = json.load(open(src))["material"]
-with open(os.path.join(out, "beads.csv"), "w") as f:
-    f.write("id,x_um,y_um,z_um,r_um,vx_um_s\n")
-    f.write("1,0,0,5000,250,150000\n")
-    f.write("2,612.3456,0,5000,325,-150000\n")
-json.dump({"beads_csv": "beads.csv",
-           "container": {"axis_point_um": [0, 0, 0], "axis_dir": [0, 0, 1], "radius_um": 1e5,
-                         "bottom_point_um": [0, 0, 0], "bottom_normal": [0, 0, 1],
-                         "hole_radius_um": 0, "hole_depth_um": 0},
-           "material": m, "gravity_m_s2": [0, 0, 0], "time_step_s": 1e-5,
-           "phases": [{"name": "impact", "duration_s": 0.002, "hole": "open"}],
-           "snapshot_every_s": 0.002, "seed": 1}, open(os.path.join(out, "scene.json"), "w"), indent=1)
-PY
-impact() {  # impact OUT_DIR E_N T_N_S: "e_n(rel. error) t_n_ms(rel. error)" from the final state
-  /usr/bin/python3 - "$1/final.csv" "$2" "$3" <<'PY'
-import csv, math, sys
-e_req, t_req = float(sys.argv[2]), float(sys.argv[3])
-b = {int(r["id"]): r for r in csv.DictReader(open(sys.argv[1]))}
-x1, x2 = float(b[1]["x_um"]), float(b[2]["x_um"])
-v1, v2 = float(b[1]["vx_um_s"]), float(b[2]["vx_um_s"])
-v0, g0, T = 300000.0, 612.3456 - 575.0, 0.002   # um/s, um, s
-vout = v2 - v1                     # separating speed after the contact
-gT = (x2 - x1) - 575.0             # final gap
-t_exit = T - gT / vout
-e, t = vout / v0, t_exit - g0 / v0
-print("%.6g(%+.1e) %.6g(%+.1e)" % (e, e / e_req - 1, 1e3 * t, t / t_req - 1))
-PY
-}
+impact_scene "$WORK/dem_dt_scene.json" "$WORK/dem_impact"
 echo "### Speed against error over the time step"
 echo
 echo "Scene: $dtdesc. Every run --threads 1 with \`--allow-large-time-step\` (so 20 µs runs for S4_5, whose largest stable step is 23.5 µs; it would run anyway). eta = sqrt(sum |x_ref - x|²) over beads paired by id (eq. 7) against the dt = 0.1 µs run; e_n and t_n measured on a two-bead head-on impact (250 and 325 µm beads at 0.3 m/s, gap not a whole number of steps) at the same dt: requested e_n $(json_get "$WORK/dem_impact/scene.json" material | /usr/bin/python3 -c 'import sys,ast; m=ast.literal_eval(sys.stdin.read()); print(m["restitution"], "and t_n", 1e3*m["contact_time_s"], "ms")')."
