@@ -692,10 +692,20 @@ template RefineReport refine_beads(const Volume<uint8_t>&, BeadList&, const Refi
 template RefineReport refine_beads(const Volume<uint16_t>&, BeadList&, const RefineOptions&, const Progress&);
 template RefineReport refine_beads(const Volume<float>&, BeadList&, const RefineOptions&, const Progress&);
 
-RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spacing, BeadList& beads,
-                                    const RefineOptions& opt, const Progress& progress) {
-    check_beads(beads);
-    TiffSlabReader reader(path);
+namespace {
+
+// The refinement from a TIFF stack, its slices held in a ring of the file's
+// own voxel type T (uint8 at the paper's size: a quarter of float slices).
+// A slice is read into its place in the ring as it is stored, with no
+// conversion, copy or ring correction of the whole slice: the samples take
+// their ring offset as they are read (RingAt), with the float operations
+// RingLookup::subtract applies to a whole slice, so each sample is the same
+// float. At the paper's size each round reads every slice once more, and
+// converting, copying and correcting 2.5 M voxels per slice cost more than
+// the fits.
+template <class T>
+RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, BeadList& beads,
+                                const RefineOptions& opt, const Progress& progress) {
     const Dims dims = reader.info().dims;
     Job job{&opt, {dims, spacing, 0, 0}, std::min({spacing.x, spacing.y, spacing.z})};
     const double sigma0 = opt.initial_sigma_um > 0 ? opt.initial_sigma_um : job.voxel;
@@ -717,12 +727,14 @@ RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spac
         const auto [lo, hi] = span_of(f);
         need = std::max(need, hi - lo + 1);
     }
+    // The window is sized in float slices, as when the ring held floats: the
+    // same windows give the same batches and the same slice bounds, so the
+    // same bead lists; an 8-bit stack's ring takes a quarter of the budget.
     const double slice_mb = double(dims.slice()) * 4.0 / 1048576.0;
     const std::size_t H = std::min<std::size_t>(dims.nz, std::max<std::size_t>(need + 16, static_cast<std::size_t>(opt.slab_memory_mb / slice_mb)));
-    std::vector<float> ring(H * dims.slice());
+    std::vector<T> ring(H * dims.slice());
     const RingLookup rings = opt.rings ? RingLookup(*opt.rings, dims, spacing) : RingLookup();
     std::vector<std::ptrdiff_t> slot_slice(H, -1);
-    Volume<float> slice_buf;
     RefineReport rep;
     const int threads = opt.threads > 0 ? opt.threads :
 #ifdef _OPENMP
@@ -731,13 +743,16 @@ RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spac
                                         1;
 #endif
     struct RingAt {
-        const float* ring;
+        const T* ring;
         std::size_t H, slice, nx;
+        const RingLookup& rings;
         double operator()(std::size_t i, std::size_t j, std::size_t k) const {
-            return static_cast<double>(ring[(k % H) * slice + j * nx + i]);
+            float v = static_cast<float>(ring[(k % H) * slice + j * nx + i]);
+            if (!rings.empty()) v -= rings.at(i, j, k);  // RingLookup::subtract's float operations (0 where it leaves a slice)
+            return static_cast<double>(v);
         }
         void prefetch(std::size_t i, std::size_t j, std::size_t k) const { __builtin_prefetch(&ring[(k % H) * slice + j * nx + i]); }
-    } const at{ring.data(), H, dims.slice(), dims.nx};
+    } const at{ring.data(), H, dims.slice(), dims.nx, rings};
     const int rounds = std::max(1, opt.rounds);
     for (int r = 0; r < rounds; ++r) {
         job.blur_um = median_blur(cur);
@@ -756,22 +771,12 @@ RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spac
             std::vector<std::size_t> batch;
             while (pos < order.size() && spans[order[pos]].second < k1) batch.push_back(order[pos++]);
             if (batch.empty()) batch.push_back(order[pos++]);  // cannot happen: H covers every span
-            // Load the slices of [k0, k1) not yet in the ring, in chunks.
-            for (std::size_t k = k0; k < k1;) {
-                if (slot_slice[k % H] == static_cast<std::ptrdiff_t>(k)) {
-                    ++k;
-                    continue;
-                }
-                // One slice at a time into one reused buffer: a fresh slab
-                // per chunk (up to 32 slices of 10 MB at the paper's size)
-                // cost as much system time in page faults as the fits took.
-                reader.read_slab<float>(k, 1, slice_buf);
-                float* dst = ring.data() + (k % H) * dims.slice();
-                std::copy(slice_buf.slice(0), slice_buf.slice(0) + dims.slice(), dst);
-                rings.subtract(dst, k);
+            // Read the slices of [k0, k1) not yet in the ring into their places.
+            for (std::size_t k = k0; k < k1; ++k) {
+                if (slot_slice[k % H] == static_cast<std::ptrdiff_t>(k)) continue;
+                reader.read_raw(k, 1, ring.data() + (k % H) * dims.slice());
                 slot_slice[k % H] = static_cast<std::ptrdiff_t>(k);
                 ++rep.slabs_read;
-                ++k;
             }
             job.G.k_begin = k0;
             job.G.k_end = k1;
@@ -786,6 +791,20 @@ RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spac
     rep = finish(beads, start, cur);
     rep.slabs_read = slabs;
     return rep;
+}
+
+}  // namespace
+
+RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spacing, BeadList& beads,
+                                    const RefineOptions& opt, const Progress& progress) {
+    check_beads(beads);
+    TiffSlabReader reader(path);
+    switch (reader.info().type) {
+        case VoxelType::U8: return refine_from_slices<std::uint8_t>(reader, spacing, beads, opt, progress);
+        case VoxelType::U16: return refine_from_slices<std::uint16_t>(reader, spacing, beads, opt, progress);
+        case VoxelType::F32: return refine_from_slices<float>(reader, spacing, beads, opt, progress);
+    }
+    throw InvalidInput(path + ": unsupported voxel type");
 }
 
 }  // namespace tomodem

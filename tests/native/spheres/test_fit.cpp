@@ -116,6 +116,49 @@ TEST(Refine, StreamingFromTiffEqualsInMemory) {
     std::remove(path.c_str());
 }
 
+// The streaming refinement keeps the file's own voxels and takes each
+// sample's ring offset as it reads it; that must give exactly the samples of
+// the ring-corrected float image (subtract_rings), so the same fits.
+TEST(Refine, StreamingRingCorrectionEqualsACorrectedImage) {
+    testing::SynthOptions o;
+    o.nx = o.ny = 40;
+    o.nz = 64;
+    o.fringe = 10;
+    std::vector<testing::SynthBead> t{{12, 12, 14, 8}, {28, 27, 15, 8.5}, {20, 20, 40, 9}, {12, 28, 50, 7.5}};
+    auto g = testing::to_u8(testing::render(t, o, 4.0));
+    RingProfile rp;  // rings about the image centre on slices 0..47, none above
+    rp.centre_x_um = 80, rp.centre_y_um = 81, rp.bin_um = 3, rp.bins = 40, rp.nz = 48, rp.slice_um = 4;
+    rp.offset.resize(rp.nz * rp.bins);
+    for (std::size_t k = 0; k < rp.nz; ++k)
+        for (std::size_t b = 0; b + 1 < rp.bins; ++b) rp.offset[k * rp.bins + b] = float(6.0 * std::sin(0.7 * double(b) + 0.1 * double(k)));
+    Volume<float> corrected(g.dims(), g.spacing());
+    std::copy(g.values().begin(), g.values().end(), corrected.values().begin());
+    subtract_rings(corrected, rp);
+    BeadList beads;
+    for (std::size_t i = 0; i < t.size(); ++i)
+        beads.push_back(Bead{static_cast<std::int64_t>(i + 1), {4 * t[i].x + 2, 4 * t[i].y - 1.5, 4 * t[i].z + 1}, 4 * t[i].r + 2});
+    const std::string path = std::string(TOMODEM_BINARY_DIR) + "/refine_stream_rings_test.tif";
+    write_tiff(path, g);
+    BeadList a = beads, b = beads, c = beads;
+    RefineOptions ro;
+    ro.detection_voxel_um = 8;
+    refine_beads(corrected, a, ro);
+    ro.rings = &rp;
+    ro.slab_memory_mb = 0.05;
+    const auto rb = refine_beads_from_tiff(path, g.spacing(), b, ro);
+    EXPECT_GT(rb.slabs_read, 1u);
+    ro.rings = nullptr;
+    refine_beads_from_tiff(path, g.spacing(), c, ro);
+    bool rings_moved_a_fit = false;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].centre_um, b[i].centre_um) << "bead " << i + 1;
+        EXPECT_EQ(a[i].radius_um, b[i].radius_um) << "bead " << i + 1;
+        rings_moved_a_fit = rings_moved_a_fit || c[i].centre_um != b[i].centre_um;
+    }
+    EXPECT_TRUE(rings_moved_a_fit);  // the offsets are large enough to matter
+    std::remove(path.c_str());
+}
+
 TEST(Refine, RejectsBadBeads) {
     Volume<uint8_t> g(Dims{10, 10, 10}, Spacing{}, 145);
     BeadList b{Bead{1, {5, 5, 5}, -1.0}};
