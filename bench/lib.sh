@@ -89,3 +89,30 @@ e, t = vout / v0, t_exit - g0 / v0
 print("%.6g(%+.1e) %.6g(%+.1e)" % (e, e / e_req - 1, 1e3 * t, t / t_req - 1))
 PY
 }
+# dem_run PREFIX RUN SCENE THREADS: one `$T simulate` run under measure into
+#   PREFIX_tTHREADS, its CPU and loop seconds beside (PREFIX_tTHREADS.RUN.cpu, .loop)
+dem_run() {
+  local o="$1_t$4"
+  rm -rf "$o"
+  measure "$o.$2" "$T" simulate "$3" --out "$o" --threads "$4" --energy-every-s 1
+  cpu_of "$o.$2" >"$o.$2.cpu"
+  json_get "$o/summary.json" wall_s >"$o.$2.loop"
+}
+# dem_medians PREFIX: wall, cpu, loop, rss [t1] and [t2] (the calling section's
+#   associative arrays) as the medians of dem_run's runs
+dem_medians() {
+  local th q o
+  for th in 1 2; do
+    o="$1_t$th"
+    for q in wall cpu loop rss; do eval "$q[t$th]=\$(cat \"$o\".[0-9]*.$q | median)"; done
+  done
+}
+# dem_row SCENE BEADS THREADS RUNS PARTICLE_STEPS RATIO: the table row of
+#   `tomodem simulate` on THREADS threads from those medians
+dem_row() {
+  local th="$3" ps="$5"
+  printf '| %s (%s beads) | tomodem simulate | %s | %s | %s | %s | %.3g | %.3g M | %.3g M | %s | %s |\n' "$1" "$2" "$th" "$4" \
+    "${wall[t$th]}" "${cpu[t$th]}" "${loop[t$th]}" \
+    "$(awk -v p="$ps" -v w="${loop[t$th]}" 'BEGIN { print p / w / 1e6 }')" \
+    "$(awk -v p="$ps" -v w="${cpu[t$th]}" 'BEGIN { print p / w / 1e6 }')" "$6" "${rss[t$th]}"
+}

@@ -53,12 +53,7 @@ for sc in S4_5 S3b_1; do
   rm -f "$WORK/dem_${sc}"_t[12].[0-9]*.* "$WORK/dem_${sc}_pair".[0-9]*.*
   # TomoDEM, 1 and 2 threads interleaved run by run, medians
   for ((k = 1; k <= rt; k++)); do
-    for th in 1 2; do
-      o="$WORK/dem_${sc}_t$th"; rm -rf "$o"
-      measure "$o.$k" "$T" simulate "$scene" --out "$o" --threads "$th" --energy-every-s 1
-      cpu_of "$o.$k" >"$o.$k.cpu"
-      json_get "$o/summary.json" wall_s >"$o.$k.loop"
-    done
+    for th in 1 2; do dem_run "$WORK/dem_${sc}" "$k" "$scene" "$th"; done
     # The machine's own two-core ceiling, measured beside them: the one-thread
     # run twice at once, one per core. On a VM whose two cores share a
     # physical core or a host's power budget, each run slows, and no program
@@ -71,10 +66,7 @@ for sc in S4_5 S3b_1; do
       'BEGIN { print (a > b ? a : b) }' >"$o.$k.loop"
   done
   loop[pair]=$(cat "$WORK/dem_${sc}_pair".[0-9]*.loop | median)
-  for th in 1 2; do
-    o="$WORK/dem_${sc}_t$th"
-    for q in wall cpu loop rss; do eval "$q[t$th]=\$(cat \"$o\".[0-9]*.$q | median)"; done
-  done
+  dem_medians "$WORK/dem_${sc}"
   cmp -s "$WORK/dem_${sc}_t1/final.csv" "$WORK/dem_${sc}_t2/final.csv" && same_bytes="$same_bytes $sc:same" || same_bytes="$same_bytes $sc:DIFFERENT"
   lig=$have_lig
   if ((lig)); then
@@ -95,10 +87,7 @@ for sc in S4_5 S3b_1; do
   fi
   for th in 1 2; do
     rl=""; [[ -n "${loop[l$th]:-}" ]] && rl=$(ratio "${loop[l$th]}" "${loop[t$th]}")
-    printf '| %s (%s beads) | tomodem simulate | %s | %s | %s | %s | %.3g | %.3g M | %.3g M | %s | %s |\n' "$sc" "$n" "$th" "$rt" \
-      "${wall[t$th]}" "${cpu[t$th]}" "${loop[t$th]}" \
-      "$(awk -v p="$ps" -v w="${loop[t$th]}" 'BEGIN { print p / w / 1e6 }')" \
-      "$(awk -v p="$ps" -v w="${cpu[t$th]}" 'BEGIN { print p / w / 1e6 }')" "$rl" "${rss[t$th]}"
+    dem_row "$sc" "$n" "$th" "$rt" "$ps" "$rl"
   done
   awk -v sc="$sc" -v t1="${loop[t1]}" -v t2="${loop[t2]}" -v tp="${loop[pair]}" -v rt="$rt" 'BEGIN {
     printf "%s two-core ceiling: two one-thread runs at once (one per core) took %.3g s (the slower; median of %d), against %.3g s alone: this machine gave its two cores together %.2fx one core'"'"'s throughput, against TomoDEM'"'"'s 2-thread speed-up of %.2fx.\n", sc, tp, rt, t1, 2 * t1 / tp, t1 / t2

@@ -78,27 +78,16 @@ for sc in S4_5 S3b_1; do
   # a scratch folder may hold an earlier run's files: the medians below must see only this one's
   rm -f "$WORK/lmp_dem_${sc}"_t[12].[0-9]*.* "$WORK/lmp_${sc}"_np[12].*
   for ((k = 1; k <= rt; k++)); do
-    for th in 1 2; do
-      o="$WORK/lmp_dem_${sc}_t$th"; rm -rf "$o"
-      measure "$o.$k" "$T" simulate "$scene" --out "$o" --threads "$th" --energy-every-s 1
-      cpu_of "$o.$k" >"$o.$k.cpu"
-      json_get "$o/summary.json" wall_s >"$o.$k.loop"
-    done
+    for th in 1 2; do dem_run "$WORK/lmp_dem_${sc}" "$k" "$scene" "$th"; done
     if ((k == 1 && lmp_ok)); then
       lammps_run 1
       if ((have_mpi)); then lammps_run 2; fi
     fi
   done
-  for th in 1 2; do
-    o="$WORK/lmp_dem_${sc}_t$th"
-    for q in wall cpu loop rss; do eval "$q[t$th]=\$(cat \"$o\".[0-9]*.$q | median)"; done
-  done
+  dem_medians "$WORK/lmp_dem_${sc}"
   for th in 1 2; do
     rl="-"; [[ -n "${loop[l$th]:-}" ]] && rl=$(ratio "${loop[l$th]}" "${loop[t$th]}")
-    printf '| %s (%s beads) | tomodem simulate | %s | %s | %s | %s | %.3g | %.3g M | %.3g M | %s | %s |\n' "$sc" "$n" "$th" "$rt" \
-      "${wall[t$th]}" "${cpu[t$th]}" "${loop[t$th]}" \
-      "$(awk -v p="$ps" -v w="${loop[t$th]}" 'BEGIN { print p / w / 1e6 }')" \
-      "$(awk -v p="$ps" -v w="${cpu[t$th]}" 'BEGIN { print p / w / 1e6 }')" "$rl" "${rss[t$th]}"
+    dem_row "$sc" "$n" "$th" "$rt" "$ps" "$rl"
   done
   for np in 1 2; do
     [[ -n "${loop[l$np]:-}" ]] || continue

@@ -87,16 +87,30 @@ TEST(BlurredBall, HoldsTheBallVolumeAndHalfLevelShift) {
     EXPECT_NEAR(blurred_ball(R - s * s / R, R, s), 0.5, 0.003);
 }
 
+// Four beads in an 8-bit 40 x 40 x 64 image of 4 um voxels, and starts a
+// few um off each (a detection at 8 um).
+struct FourBeads {
+    std::vector<testing::SynthBead> truth{{12, 12, 14, 8}, {28, 27, 15, 8.5}, {20, 20, 40, 9}, {12, 28, 50, 7.5}};
+    Volume<uint8_t> image;
+    BeadList starts;
+    FourBeads() {
+        testing::SynthOptions o;
+        o.nx = o.ny = 40;
+        o.nz = 64;
+        o.fringe = 10;
+        image = testing::to_u8(testing::render(truth, o, 4.0));
+        for (std::size_t i = 0; i < truth.size(); ++i) {
+            const auto& b = truth[i];
+            starts.push_back(Bead{static_cast<std::int64_t>(i + 1), {4 * b.x + 2, 4 * b.y - 1.5, 4 * b.z + 1}, 4 * b.r + 2});
+        }
+    }
+};
+
 TEST(Refine, StreamingFromTiffEqualsInMemory) {
-    testing::SynthOptions o;
-    o.nx = o.ny = 40;
-    o.nz = 64;
-    o.fringe = 10;
-    std::vector<testing::SynthBead> t{{12, 12, 14, 8}, {28, 27, 15, 8.5}, {20, 20, 40, 9}, {12, 28, 50, 7.5}};
-    auto g = testing::to_u8(testing::render(t, o, 4.0));
-    BeadList beads;
-    for (std::size_t i = 0; i < t.size(); ++i)
-        beads.push_back(Bead{static_cast<std::int64_t>(i + 1), {4 * t[i].x + 2, 4 * t[i].y - 1.5, 4 * t[i].z + 1}, 4 * t[i].r + 2});
+    const FourBeads f;
+    const auto& t = f.truth;
+    const auto& g = f.image;
+    const BeadList& beads = f.starts;
     const std::string path = std::string(TOMODEM_BINARY_DIR) + "/refine_stream_test.tif";
     write_tiff(path, g);
     BeadList a = beads, b = beads;
@@ -120,12 +134,8 @@ TEST(Refine, StreamingFromTiffEqualsInMemory) {
 // sample's ring offset as it reads it; that must give exactly the samples of
 // the ring-corrected float image (subtract_rings), so the same fits.
 TEST(Refine, StreamingRingCorrectionEqualsACorrectedImage) {
-    testing::SynthOptions o;
-    o.nx = o.ny = 40;
-    o.nz = 64;
-    o.fringe = 10;
-    std::vector<testing::SynthBead> t{{12, 12, 14, 8}, {28, 27, 15, 8.5}, {20, 20, 40, 9}, {12, 28, 50, 7.5}};
-    auto g = testing::to_u8(testing::render(t, o, 4.0));
+    const FourBeads f;
+    const auto& g = f.image;
     RingProfile rp;  // rings about the image centre on slices 0..47, none above
     rp.centre_x_um = 80, rp.centre_y_um = 81, rp.bin_um = 3, rp.bins = 40, rp.nz = 48, rp.slice_um = 4;
     rp.offset.resize(rp.nz * rp.bins);
@@ -134,9 +144,7 @@ TEST(Refine, StreamingRingCorrectionEqualsACorrectedImage) {
     Volume<float> corrected(g.dims(), g.spacing());
     std::copy(g.values().begin(), g.values().end(), corrected.values().begin());
     subtract_rings(corrected, rp);
-    BeadList beads;
-    for (std::size_t i = 0; i < t.size(); ++i)
-        beads.push_back(Bead{static_cast<std::int64_t>(i + 1), {4 * t[i].x + 2, 4 * t[i].y - 1.5, 4 * t[i].z + 1}, 4 * t[i].r + 2});
+    const BeadList& beads = f.starts;
     const std::string path = std::string(TOMODEM_BINARY_DIR) + "/refine_stream_rings_test.tif";
     write_tiff(path, g);
     BeadList a = beads, b = beads, c = beads;
