@@ -1,6 +1,7 @@
 // Sub-voxel refinement of beads against the gray image; the model is in
 // tomodem/spheres.hpp.
 #include <algorithm>
+#include <exception>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -226,12 +227,15 @@ __attribute__((target_clones("arch=x86-64-v3", "default")))
 Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double step_tol_um) {
     constexpr int np = 8;
     const std::size_t n = S.size();
-    std::vector<double> res(n), trial(n), w(n, 1.0), a(n);
-    // Jacobians of p and of the trial, by parameter (per-thread scratch, kept between calls)
-    thread_local std::vector<double> J, Jt;
+    // Residuals of p and of the trial, Huber weights (update_weights sets them
+    // before any use), residual magnitudes and the Jacobians of p and of the
+    // trial by parameter: per-thread scratch kept between calls, every entry
+    // written before it is read (fresh zeroed vectors per call cost a
+    // paper-size run 9 GB of memset and their page faults).
+    thread_local std::vector<double> res, trial, w, a, J, Jt;
+    res.resize(n), trial.resize(n), w.resize(n), a.resize(n);
     J.resize(n * np), Jt.resize(n * np);
     auto evaluate = [&](const Fit& f, std::vector<double>& r_out, std::vector<double>& J_out) {
-       
         evaluate_model(S, f, fringe, r_out.data(), J_out.data());
     };
     auto weighted_cost = [&](const std::vector<double>& r) {
@@ -771,13 +775,26 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
             std::vector<std::size_t> batch;
             while (pos < order.size() && spans[order[pos]].second < k1) batch.push_back(order[pos++]);
             if (batch.empty()) batch.push_back(order[pos++]);  // cannot happen: H covers every span
-            // Read the slices of [k0, k1) not yet in the ring into their places.
-            for (std::size_t k = k0; k < k1; ++k) {
-                if (slot_slice[k % H] == static_cast<std::ptrdiff_t>(k)) continue;
-                reader.read_raw(k, 1, ring.data() + (k % H) * dims.slice());
-                slot_slice[k % H] = static_cast<std::ptrdiff_t>(k);
-                ++rep.slabs_read;
+            // Read the slices of [k0, k1) not yet in the ring into their
+            // places, on the team (pread: the reader is safe to share): one
+            // thread copying them out of the page cache alone kept the other
+            // idle for a third of the paper-size refinement.
+            std::vector<std::size_t> missing;
+            for (std::size_t k = k0; k < k1; ++k)
+                if (slot_slice[k % H] != static_cast<std::ptrdiff_t>(k)) missing.push_back(k);
+            std::exception_ptr failed;  // an exception must not leave the parallel loop
+#pragma omp parallel for schedule(static) num_threads(threads)
+            for (std::size_t m = 0; m < missing.size(); ++m) {
+                try {
+                    reader.read_raw(missing[m], 1, ring.data() + (missing[m] % H) * dims.slice());
+                } catch (...) {
+#pragma omp critical(tomodem_refine_read_failure)
+                    if (!failed) failed = std::current_exception();
+                }
             }
+            if (failed) std::rethrow_exception(failed);
+            for (std::size_t k : missing) slot_slice[k % H] = static_cast<std::ptrdiff_t>(k);
+            rep.slabs_read += missing.size();
             job.G.k_begin = k0;
             job.G.k_end = k1;
             refine_round(at, job, batch, cur, next, nbr, threads, r + 1 == rounds);
