@@ -230,8 +230,8 @@ Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double
     // Residuals of p and of the trial, Huber weights (update_weights sets them
     // before any use), residual magnitudes and the Jacobians of p and of the
     // trial by parameter: per-thread scratch kept between calls, every entry
-    // written before it is read (fresh zeroed vectors per call cost a
-    // paper-size run 9 GB of memset and their page faults).
+    // written before it is read (fresh vectors were zeroed for every call:
+    // 1.3 MB a call at the paper's 40,000 samples per shell).
     thread_local std::vector<double> res, trial, w, a, J, Jt;
     res.resize(n), trial.resize(n), w.resize(n), a.resize(n);
     J.resize(n * np), Jt.resize(n * np);
@@ -776,9 +776,9 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
             while (pos < order.size() && spans[order[pos]].second < k1) batch.push_back(order[pos++]);
             if (batch.empty()) batch.push_back(order[pos++]);  // cannot happen: H covers every span
             // Read the slices of [k0, k1) not yet in the ring into their
-            // places, on the team (pread: the reader is safe to share): one
-            // thread copying them out of the page cache alone kept the other
-            // idle for a third of the paper-size refinement.
+            // places, on the team (pread: the reader is safe to share): while
+            // one thread copied them out of the page cache the other waited
+            // (paper-size refinement 16.6-17.3 -> 14.9-16.0 s on the team).
             std::vector<std::size_t> missing;
             for (std::size_t k = k0; k < k1; ++k)
                 if (slot_slice[k % H] != static_cast<std::ptrdiff_t>(k)) missing.push_back(k);
