@@ -165,14 +165,17 @@ public:
     bool empty() const { return rings_ == nullptr; }
     // Offset (gray) at voxel (i, j, k) of the grid.
     float at(std::size_t i, std::size_t j, std::size_t k) const {
-        const std::size_t c = j * nx_ + i;
         const float* off = row(k);
-        return off ? off[bin_[c]] + frac_[c] * (off[bin_[c] + 1] - off[bin_[c]]) : 0.0f;
+        return off ? offset(off, j * nx_ + i) : 0.0f;
     }
     // Subtracts the offsets from slice k (nx x ny values).
     void subtract(float* slice, std::size_t k) const;
 
 private:
+    // The one interpolation of slice row off at column c: at() and subtract()
+    // share it, so a voxel corrected on its own (the streaming refinement)
+    // is the same float as one corrected with its slice.
+    float offset(const float* off, std::size_t c) const { return off[bin_[c]] + frac_[c] * (off[bin_[c] + 1] - off[bin_[c]]); }
     const float* row(std::size_t k) const {
         return k < slice_row_.size() && slice_row_[k] >= 0 ? &rings_->offset[std::size_t(slice_row_[k]) * rings_->bins] : nullptr;
     }

@@ -135,7 +135,7 @@ RingLookup::RingLookup(const RingProfile& rp, const Dims& dims, const Spacing& s
 void RingLookup::subtract(float* slice, std::size_t k) const {
     const float* off = row(k);
     if (!off) return;
-    for (std::size_t c = 0; c < bin_.size(); ++c) slice[c] -= off[bin_[c]] + frac_[c] * (off[bin_[c] + 1] - off[bin_[c]]);
+    for (std::size_t c = 0; c < bin_.size(); ++c) slice[c] -= offset(off, c);
 }
 
 void subtract_rings(Volume<float>& gray, const RingProfile& rp) {

@@ -702,9 +702,9 @@ namespace {
 // own voxel type T (uint8 at the paper's size: a quarter of float slices).
 // A slice is read into its place in the ring as it is stored, with no
 // conversion, copy or ring correction of the whole slice: the samples take
-// their ring offset as they are read (RingAt), with the float operations
-// RingLookup::subtract applies to a whole slice, so each sample is the same
-// float. At the paper's size each round reads every slice once more, and
+// their ring offset as they are read (RingAt: RingLookup::at, the
+// interpolation RingLookup::subtract applies to a whole slice), so each
+// sample is the same float. At the paper's size each round reads every slice once more, and
 // converting, copying and correcting 2.5 M voxels per slice cost more than
 // the fits.
 template <class T>
