@@ -41,6 +41,8 @@ int run_segment(Args& a) {
     if (auto v = a.number("h-um")) o.h_um = *v;
     if (a.flag("no-refine")) o.refine = false;
     if (a.flag("no-ring-correction")) o.ring_correction = false;
+    if (a.flag("coarse-start")) o.coarse_start = 1;
+    if (a.flag("no-coarse-start")) o.coarse_start = 0;
     const auto report = a.option("report");
     const auto stages = a.option("stages-out");
     o.keep_stages = stages.has_value();
@@ -83,6 +85,11 @@ TOMOGRAM is a TIFF stack or a folder of single-slice TIFFs in name order.
                            the voxels bright splashes lift are left out of the fits)
   --no-ring-correction     refine on the image as read (by default ring artifacts
                            are measured at the detection scale and taken out first)
+  --coarse-start, --no-coarse-start
+                           with K > 1: fit each bead on the 1/K image first, so the
+                           full-resolution rounds start from that fit, or start them
+                           from the detection (default: coarse start where the bead
+                           radius at 1/K is below 8 voxels)
 Overrides of the estimates (all estimated from the image by default):
   --denoise gaussian|median|bilateral|none   --sigma-um S   --noise-sigma G
   --threshold G (one gray threshold)   --layer-um L (0: one global threshold)

@@ -36,6 +36,11 @@ struct SegmentOptions {
     double auto_max_voxels = 100e6;  // auto: the smallest K whose detection grid has at most this many voxels
     int threads = 0;               // 0: OpenMP default
     bool refine = true;            // sub-voxel refinement at full resolution
+    // Detected at 1/K (K > 1), the refinement first fits every bead on the
+    // detection-scale image (RefineOptions::coarse): 1 always, 0 never, -1
+    // when the bead radius there is below min_detection_radius_vox (there the
+    // detection starts the fits poorly; above, the round costs more than it saves).
+    int coarse_start = -1;
     bool ring_correction = true;   // ring artifacts measured (detection scale) and taken out of the gray values the refinement fits
     double h_um = -1;              // watershed h; < 0: from the bead radius
     double h_fraction = 0.1;       // h = h_fraction x estimated bead radius (measured best on the phantoms)

@@ -133,6 +133,10 @@ struct RefineOptions {
     // Ring artifacts to take out of the gray values before fitting (preprocess's
     // RingProfile, measured at any scale); null: none.
     const RingProfile* rings = nullptr;
+    // The detection-scale gray image (block means of the same tomograph, the
+    // same micrometre frame); when set, a first round fits every bead there
+    // and the full-resolution rounds start from those fits (coarse to fine).
+    const Volume<float>* coarse = nullptr;
     int threads = 0;               // 0: OpenMP default
     double slab_memory_mb = 1024;  // refine_beads_from_tiff: memory for the slab window
 };
@@ -142,6 +146,7 @@ struct RefineReport {
     double mean_shift_um = 0, mean_dr_um = 0;  // last round, refined beads
     double mean_sigma_um = 0, mean_fringe = 0, mean_contrast = 0;
     std::size_t slabs_read = 0;  // refine_beads_from_tiff: reads from the file (one slice each)
+    std::size_t coarse_kept = 0;  // beads whose full-resolution rounds started from the coarse fit
     // Per bead, in list order: the fitted gray levels inside and outside its
     // edge (b_in, b_out of the model); NaN where the fit failed.
     std::vector<double> interior_level, exterior_level;

@@ -594,6 +594,54 @@ double median_blur(const std::vector<Fit>& fs) {
     return s[s.size() / 2];
 }
 
+// The gray value of voxel (i, j, k) of an image in memory, its ring artifacts taken out.
+template <class T>
+struct VolumeAt {
+    const Volume<T>& gray;
+    const RingLookup& rings;
+    double operator()(std::size_t i, std::size_t j, std::size_t k) const {
+        const double v = static_cast<double>(gray(i, j, k));
+        return rings.empty() ? v : v - static_cast<double>(rings.at(i, j, k));
+    }
+    // The shell's rows are a voxel row apart or more: each starts on a
+    // cache line the hardware did not fetch ahead.
+    void prefetch(std::size_t i, std::size_t j, std::size_t k) const { __builtin_prefetch(&gray(i, j, k)); }
+};
+
+// The coarse round (RefineOptions::coarse): every bead fitted once on the
+// detection-scale image, where a shell holds K^3 times fewer voxels, so that
+// the full-resolution rounds start from a fit (a narrow shell, one or two
+// passes) instead of re-centring wide shells on the full image. The shell
+// keeps the half-width the full-resolution first round would use. A fit that
+// moved more than one coarse voxel from its start (centre or radius) is not
+// kept: such a start was a bad cut, and on 5-voxel beads (`medium` at 1/2) the
+// coarse fit of one can settle on a wrong radius (-52 um) that the narrow
+// full-resolution shell cannot leave; those beads take the full-resolution
+// first round from the detection, as without this round. Returns the
+// number of coarse fits kept.
+std::size_t coarse_round(const RefineOptions& opt, double full_voxel, std::vector<Fit>& cur,
+                         const std::vector<std::vector<std::size_t>>& nbr, int threads) {
+    const Volume<float>& img = *opt.coarse;
+    Job job{nullptr, {img.dims(), img.spacing(), 0, img.nz()}, std::min({img.spacing().x, img.spacing().y, img.spacing().z})};
+    RefineOptions o = opt;
+    if (!(o.shell_um > 0)) o.shell_um = 3.0 * full_voxel + 1.5 * std::max(full_voxel, opt.detection_voxel_um);
+    o.detection_voxel_um = job.voxel;
+    job.opt = &o;
+    const RingLookup rings = opt.rings ? RingLookup(*opt.rings, img.dims(), img.spacing()) : RingLookup();
+    const VolumeAt<float> at{img, rings};
+    std::vector<std::size_t> all(cur.size());
+    std::iota(all.begin(), all.end(), std::size_t{0});
+    std::vector<Fit> next(cur.size());
+    refine_round(at, job, all, cur, next, nbr, threads, true);
+    std::size_t kept = 0;
+    for (std::size_t b = 0; b < cur.size(); ++b) {
+        const Fit &f = next[b], &s = cur[b];
+        const double shift = std::hypot(f.c[0] - s.c[0], f.c[1] - s.c[1], f.c[2] - s.c[2]);
+        if (f.ok && shift <= job.voxel && std::abs(f.R - s.R) <= job.voxel) cur[b] = f, ++kept;
+    }
+    return kept;
+}
+
 Fit start_of(const Bead& b, double sigma) {
     Fit f;
     f.c[0] = b.centre_um[0], f.c[1] = b.centre_um[1], f.c[2] = b.centre_um[2];
@@ -660,18 +708,16 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
     std::vector<std::size_t> all(beads.size());
     std::iota(all.begin(), all.end(), std::size_t{0});
     const RingLookup rings = opt.rings ? RingLookup(*opt.rings, gray.dims(), gray.spacing()) : RingLookup();
-    struct At {
-        const Volume<T>& gray;
-        const RingLookup& rings;
-        double operator()(std::size_t i, std::size_t j, std::size_t k) const {
-            const double v = static_cast<double>(gray(i, j, k));
-            return rings.empty() ? v : v - static_cast<double>(rings.at(i, j, k));
-        }
-        // The shell's rows are a voxel row apart or more: each starts on a
-        // cache line the hardware did not fetch ahead.
-        void prefetch(std::size_t i, std::size_t j, std::size_t k) const { __builtin_prefetch(&gray(i, j, k)); }
-    } at{gray, rings};
+    const VolumeAt<T> at{gray, rings};
     const int threads = opt.threads > 0 ? opt.threads : 0;
+    std::size_t coarse_kept = 0;
+    if (opt.coarse) {
+#ifdef _OPENMP
+        coarse_kept = coarse_round(opt, job.voxel, cur, nbr, threads > 0 ? threads : omp_get_max_threads());
+#else
+        coarse_kept = coarse_round(opt, job.voxel, cur, nbr, 1);
+#endif
+    }
     for (int r = 0; r < std::max(1, opt.rounds); ++r) {
         job.blur_um = median_blur(cur);
         std::vector<Fit> next(beads.size());
@@ -689,7 +735,9 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
         cur = std::move(next);
         progress.report(double(r + 1) / std::max(1, opt.rounds));
     }
-    return finish(beads, start, cur);
+    RefineReport rep = finish(beads, start, cur);
+    rep.coarse_kept = coarse_kept;
+    return rep;
 }
 
 template RefineReport refine_beads(const Volume<uint8_t>&, BeadList&, const RefineOptions&, const Progress&);
@@ -757,6 +805,7 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
         }
         void prefetch(std::size_t i, std::size_t j, std::size_t k) const { __builtin_prefetch(&ring[(k % H) * slice + j * nx + i]); }
     } const at{ring.data(), H, dims.slice(), dims.nx, rings};
+    const std::size_t coarse_kept = opt.coarse ? coarse_round(opt, job.voxel, cur, nbr, threads) : 0;
     const int rounds = std::max(1, opt.rounds);
     for (int r = 0; r < rounds; ++r) {
         job.blur_um = median_blur(cur);
@@ -807,6 +856,7 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
     const std::size_t slabs = rep.slabs_read;
     rep = finish(beads, start, cur);
     rep.slabs_read = slabs;
+    rep.coarse_kept = coarse_kept;
     return rep;
 }
 

@@ -155,7 +155,16 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
         if (K > 1) w << "; --downsample " << std::max(1, K / 2) << " detects at a finer scale";
         rep.warnings.push_back(w.str());
     }
-    // The K = 1 gray image stays for the refinement; a downsampled one is no longer needed.
+    // The K = 1 gray image stays for the refinement; a downsampled one may
+    // start it (RefineOptions::coarse, SegmentOptions::coarse_start). On
+    // `medium` at 1/2 (beads of 4.7 voxels there) the round took the
+    // refinement from 3.4 to 2.3 s, centre RMS 1.67 -> 1.60 um; at the paper's
+    // size at 1/4 (17 voxels) it saved nothing (refinement 15.0 -> 16.1 s,
+    // peak 1.0 -> 1.3 GB).
+    Volume<float> coarse_gray;
+    const bool coarse_start = opt.coarse_start > 0 ||
+                              (opt.coarse_start < 0 && radius_vox_at(K) < opt.min_detection_radius_vox);
+    if (K > 1 && opt.refine && coarse_start) coarse_gray = std::move(gray);
     if (K > 1 || !opt.refine) gray = Volume<float>();
 
     const auto glass = pre.report.glass_voxels;
@@ -220,8 +229,10 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
             ro.rings = &pre.rings;
             rep.ring_max_gray = pre.rings.max_abs();
         }
+        if (coarse_gray.size()) ro.coarse = &coarse_gray;
         rep.refine = src.refine(res.beads, ro, gray.size() ? &gray : nullptr, progress.sub(0.65, 1.0, "refine"));
         rep.refined = true;
+        coarse_gray = Volume<float>();
         clock.done("refine");
     }
     if (opt.keep_stages) res.splash_mask = std::move(pre.splash_mask);
@@ -445,7 +456,8 @@ nlohmann::json to_json(const RefineReport& r) {
     return {{"refined", r.refined},           {"failed", r.failed},
             {"mean_shift_um", r.mean_shift_um}, {"mean_radius_change_um", r.mean_dr_um},
             {"mean_edge_sigma_um", r.mean_sigma_um}, {"mean_fringe_relative", r.mean_fringe},
-            {"mean_contrast_gray", r.mean_contrast}, {"slabs_read", r.slabs_read}};
+            {"mean_contrast_gray", r.mean_contrast}, {"slabs_read", r.slabs_read},
+            {"coarse_kept", r.coarse_kept}};
 }
 
 nlohmann::json to_json(const SegmentReport& r) {

@@ -7,6 +7,7 @@
 
 #include "spheres/synthetic.hpp"
 #include "tomodem/distance.hpp"
+#include "tomodem/preprocess.hpp"
 #include "tomodem/spheres.hpp"
 
 namespace tomodem {
@@ -164,6 +165,57 @@ TEST(Refine, StreamingRingCorrectionEqualsACorrectedImage) {
         rings_moved_a_fit = rings_moved_a_fit || c[i].centre_um != b[i].centre_um;
     }
     EXPECT_TRUE(rings_moved_a_fit);  // the offsets are large enough to matter
+    std::remove(path.c_str());
+}
+
+// The coarse round (RefineOptions::coarse): each bead is fitted on the
+// half-scale block means first, and the full-resolution rounds start from
+// that fit. Starts within a coarse voxel are kept and end as accurate as
+// without the round; a start two coarse voxels off moves more than that,
+// is not kept, and the bead is refined from its start as before. The
+// streaming refinement gives the same bits with the round.
+TEST(Refine, CoarseRoundStartsTheFullResolutionFit) {
+    const FourBeads f;
+    const auto& t = f.truth;
+    const Volume<float> coarse = downsample_mean(f.image, 2);  // 8 um voxels
+    ASSERT_EQ(coarse.spacing().x, 8.0);
+    RefineOptions ro;
+    ro.detection_voxel_um = 8;
+    ro.coarse = &coarse;
+    BeadList a = f.starts;
+    const auto ra = refine_beads(f.image, a, ro);
+    EXPECT_EQ(ra.refined, 4u);
+    EXPECT_EQ(ra.coarse_kept, 4u);
+    BeadList far = f.starts;
+    far[2].centre_um[0] += 16;  // two coarse voxels off
+    const auto rf = refine_beads(f.image, far, ro);
+    EXPECT_EQ(rf.coarse_kept, 3u);
+    ro.coarse = nullptr;
+    BeadList plain = f.starts;
+    const auto rp = refine_beads(f.image, plain, ro);
+    EXPECT_EQ(rp.coarse_kept, 0u);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        for (const BeadList* l : {&a, &far, &plain}) {
+            const Bead& b = (*l)[i];
+            EXPECT_NEAR(b.radius_um, 4 * t[i].r, 0.25 * 4) << "bead " << i + 1;
+            EXPECT_NEAR(b.centre_um[0], 4 * t[i].x, 0.3 * 4) << "bead " << i + 1;
+            EXPECT_NEAR(b.centre_um[1], 4 * t[i].y, 0.3 * 4) << "bead " << i + 1;
+            EXPECT_NEAR(b.centre_um[2], 4 * t[i].z, 0.3 * 4) << "bead " << i + 1;
+        }
+        // With or without the round, the same fit within a twentieth of a voxel.
+        EXPECT_NEAR(a[i].radius_um, plain[i].radius_um, 0.2) << "bead " << i + 1;
+    }
+    const std::string path = std::string(TOMODEM_BINARY_DIR) + "/refine_coarse_test.tif";
+    write_tiff(path, f.image);
+    ro.coarse = &coarse;
+    ro.slab_memory_mb = 0.05;
+    BeadList s = f.starts;
+    const auto rs = refine_beads_from_tiff(path, f.image.spacing(), s, ro);
+    EXPECT_EQ(rs.coarse_kept, 4u);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(s[i].centre_um, a[i].centre_um) << "bead " << i + 1;
+        EXPECT_EQ(s[i].radius_um, a[i].radius_um) << "bead " << i + 1;
+    }
     std::remove(path.c_str());
 }
 
