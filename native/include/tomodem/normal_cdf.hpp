@@ -85,4 +85,22 @@ inline PhiG phi_g(double u) {
     return {small ? 0.5 + 0.5 * q : tail, kInvSqrt2Pi * e};
 }
 
+// Phi(u) and g(u) at a seventh of the cost, for the refinement's model: the
+// erfc of Abramowitz & Stegun 7.1.26 (Handbook of Mathematical Functions,
+// 1964; Hastings' approximation), erfc(x) = t (a1 + t (a2 + ... + t a5))
+// exp(-x^2), t = 1 / (1 + p x), sharing g's exponential. Absolute error of
+// Phi below 1e-7 for every u (tests/native/spheres/test_normal_cdf.cpp): a
+// model of 15 gray levels of contrast is then off by under 2e-6 gray, against
+// a noise of 14 gray at the paper's CNR, and the error is a smooth function
+// of u, so the fit converges as with phi_g.
+inline PhiG phi_g_fast(double u) {
+    constexpr double kInvSqrt2Pi = 0.3989422804014327, kInvSqrt2 = 0.7071067811865476;
+    constexpr double p = 0.3275911, a1 = 0.254829592, a2 = -0.284496736, a3 = 1.421413741, a4 = -1.453152027,
+                     a5 = 1.061405429;
+    const double e = exp_nonpositive(-0.5 * u * u);
+    const double t = 1.0 / (1.0 + p * kInvSqrt2 * std::abs(u));
+    const double ec = t * (a1 + t * (a2 + t * (a3 + t * (a4 + t * a5)))) * e;  // erfc(|u| / sqrt 2)
+    return {u < 0 ? 0.5 * ec : 1.0 - 0.5 * ec, kInvSqrt2Pi * e};
+}
+
 }  // namespace tomodem

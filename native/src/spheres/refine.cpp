@@ -76,7 +76,7 @@ struct Ball {
 inline Ball ball(double rho, double ir, double R, double s, double is) {
     Ball b;
     const double u = (R - rho) * is;
-    const PhiG pg = phi_g(u);
+    const PhiG pg = phi_g_fast(u);
     const double g = pg.g;
     const double gir = g * ir;
     const double gk_s = g * is + u * gir;  // g k / s, k = 1 + s u / rho
@@ -96,7 +96,7 @@ inline Ball ball(double rho, double ir, double R, double s, double is) {
 inline void ball_PF(double rho, double R, double s, double& P, double& F) {
     const double ir = 1.0 / rho;
     const double u = (R - rho) / s;
-    const PhiG pg = phi_g(u);
+    const PhiG pg = phi_g_fast(u);
     const double gir = pg.g * ir;
     P = pg.Phi - s * gir;
     F = gir * (s + R * u);

@@ -48,5 +48,27 @@ TEST(NormalCdf, PhiAndDensityMatchErfcOverTheShellAndTheTails) {
     EXPECT_EQ(phi_g(0.0).Phi, 0.5);
 }
 
+// The model's fast variant: absolute error of Phi under 1e-7 everywhere (what
+// the fit needs: 2e-6 gray on a 15-gray edge), the same density, and Phi
+// smooth and monotone, so the fit's cost has no steps.
+TEST(NormalCdf, FastPhiIsWithinATenthOfAMillionthAndMonotone) {
+    double worst_abs = 0, worst_g = 0, last = -1.0;
+    bool monotone = true;
+    for (double u = -40.0; u <= 40.0; u += 1e-3 * 1.37) {
+        const PhiG f = phi_g_fast(u), a = phi_g(u);
+        worst_abs = std::max(worst_abs, std::abs(f.Phi - 0.5 * std::erfc(-u / std::numbers::sqrt2)));
+        if (a.g > 1e-300) worst_g = std::max(worst_g, std::abs(f.g - a.g) / a.g);
+        monotone = monotone && f.Phi >= last;
+        last = f.Phi;
+    }
+    EXPECT_LT(worst_abs, 1e-7);
+    EXPECT_GT(worst_abs, 1e-9);  // it is an approximation: this test must see it
+    EXPECT_EQ(worst_g, 0.0);     // the same exponential
+    EXPECT_TRUE(monotone);
+    EXPECT_EQ(phi_g_fast(-60.0).Phi, 0.0);
+    EXPECT_EQ(phi_g_fast(60.0).Phi, 1.0);
+    EXPECT_NEAR(phi_g_fast(0.0).Phi, 0.5, 1e-7);
+}
+
 }  // namespace
 }  // namespace tomodem
