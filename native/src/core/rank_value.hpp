@@ -43,4 +43,37 @@ T rank_value(T* a, std::size_t m, std::size_t k) {
     return a[r];
 }
 
+// The same for finite numbers (a[0 .. m) reordered, k < m) by linear buckets
+// between their minimum and maximum. Where the numbers share a few binary
+// orders of magnitude (the refinement's 4096 absolute residuals), the
+// leading bits above hold hardly more than the exponent and put a third of
+// them in one bucket; 2048 linear buckets leave a few dozen. Measured on
+// 4096 absolute normal residuals with 2 % outliers ten times larger: 33 us
+// with rank_value<12>, 11 us here, the same value.
+template <class T>
+T rank_value_linear(T* a, std::size_t m, std::size_t k) {
+    static_assert(std::is_floating_point_v<T>);
+    constexpr std::size_t kBuckets = 2048;
+    T lo = a[0], hi = a[0];
+    for (std::size_t t = 1; t < m; ++t) lo = std::min(lo, a[t]), hi = std::max(hi, a[t]);
+    if (!(hi > lo)) return lo;  // all equal
+    const T scale = T(kBuckets - 1) / (hi - lo);
+    // Monotone in the value ((x - lo) and the product round monotonically),
+    // so a bucket holds a contiguous range of ranks; clamped for safety.
+    auto bucket = [&](T x) {
+        const T q = (x - lo) * scale;
+        return q < T(kBuckets) ? static_cast<std::size_t>(q) : kBuckets - 1;
+    };
+    std::uint32_t count[kBuckets] = {};
+    for (std::size_t t = 0; t < m; ++t) ++count[bucket(a[t])];
+    std::size_t below = 0, e = 0;
+    while (below + count[e] <= k) below += count[e++];
+    std::size_t n = 0;
+    for (std::size_t t = 0; t < m; ++t)
+        if (bucket(a[t]) == e) std::swap(a[n++], a[t]);
+    const auto r = static_cast<std::ptrdiff_t>(k - below);
+    std::nth_element(a, a + r, a + n);
+    return a[r];
+}
+
 }  // namespace tomodem

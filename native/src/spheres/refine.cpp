@@ -253,7 +253,7 @@ Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double
         const std::size_t stride = (res.size() + 4095) / 4096;
         std::size_t m = 0;
         for (std::size_t t = 0; t < res.size(); t += stride) a[m++] = std::abs(res[t]);
-        const double scale = std::max(1e-9, 1.4826 * rank_value<12>(a.data(), m, m / 2));
+        const double scale = std::max(1e-9, 1.4826 * rank_value_linear(a.data(), m, m / 2));
         const double k = 2.0 * scale;  // Huber
         const double* pr = res.data();
         double* pw = w.data();
