@@ -469,11 +469,14 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
     // model changed) needs no wide first shell and may stop after one pass.
     const bool refit = start.ok;
     // A round with a later one (detected at full resolution, where the start
-    // is within a voxel or so) only needs a start for that round and the
-    // neighbours' model: one shell once the fit is plausible (the later round
-    // re-centres its shell until the fit stops moving) and a looser LM stop.
-    // Detected at a coarser scale, every round re-centres as before.
-    const bool early = !last && o.detection_voxel_um <= 1.5 * job.voxel;
+    // is within a voxel or so, or starting from a fit) only needs a start for
+    // that round and the neighbours' model: one shell once the fit is
+    // plausible (the later round re-centres its shell until the fit stops
+    // moving) and a looser LM stop. Detected at a coarser scale, the first
+    // fit re-centres as before. (`medium` at 1/2 with the coarse round, 3
+    // runs each: refinement 2.10-2.16 -> 1.90-1.94 s, centre RMS 1.602 um
+    // both; the paper's size: 0.180 -> 0.164 um, the same time.)
+    const bool early = !last && (refit || o.detection_voxel_um <= 1.5 * job.voxel);
     Fit p = start;
     p.ok = false;
     double w = refit ? std::max(3.0 * job.voxel, 3.5 * p.s) : std::max(w0, 2.5 * p.s);
@@ -632,7 +635,11 @@ std::size_t coarse_round(const RefineOptions& opt, double full_voxel, std::vecto
     std::vector<std::size_t> all(cur.size());
     std::iota(all.begin(), all.end(), std::size_t{0});
     std::vector<Fit> next(cur.size());
-    refine_round(at, job, all, cur, next, nbr, threads, true);
+    // Not the last round: the coarse fit only starts the full-resolution
+    // ones, and the looser stop of such a round serves it (`medium` at 1/2,
+    // 3 runs each: refinement 2.43-2.47 -> 2.10-2.16 s, 874 -> 894 coarse
+    // fits kept, centre RMS 1.609 -> 1.602 um).
+    refine_round(at, job, all, cur, next, nbr, threads, false);
     std::size_t kept = 0;
     for (std::size_t b = 0; b < cur.size(); ++b) {
         const Fit &f = next[b], &s = cur[b];
