@@ -351,13 +351,34 @@ void add_neighbours(Shell& S, const std::vector<const Fit*>& nbrs) {
     }
 }
 
-// Whether the mask voxel holding point (x, y, z) um is set (outside: no).
-inline bool excluded_at(const Volume<uint8_t>& m, double x, double y, double z) {
-    const Spacing& s = m.spacing();
-    const double fi = std::floor(x / s.x), fj = std::floor(y / s.y), fk = std::floor(z / s.z);
-    if (fi < 0 || fj < 0 || fk < 0 || fi >= double(m.nx()) || fj >= double(m.ny()) || fk >= double(m.nz())) return false;
-    return m(std::size_t(fi), std::size_t(fj), std::size_t(fk)) != 0;
-}
+// The row of the excluded mask that shell row (y, z) um reads: on the
+// image's own grid by index (the voxel holding a voxel centre is that voxel),
+// on another grid by position (the mask voxel holding the point; outside the
+// mask: not excluded). The row is found once per shell row, not per sample.
+struct MaskRow {
+    const std::uint8_t* row = nullptr;  // null: nothing excluded on this row
+    std::size_t nx = 0;
+    double sx = 1;
+    bool by_index = false;
+    MaskRow(const Volume<uint8_t>* m, bool on_grid, std::ptrdiff_t j, std::ptrdiff_t k, double y, double z) {
+        if (!m) return;
+        by_index = on_grid;
+        nx = m->nx(), sx = m->spacing().x;
+        if (on_grid) {
+            row = &(*m)(0, static_cast<std::size_t>(j), static_cast<std::size_t>(k));
+            return;
+        }
+        const double fj = std::floor(y / m->spacing().y), fk = std::floor(z / m->spacing().z);
+        if (fj < 0 || fk < 0 || fj >= double(m->ny()) || fk >= double(m->nz())) return;
+        row = &(*m)(0, std::size_t(fj), std::size_t(fk));
+    }
+    bool excluded(std::ptrdiff_t i, double x) const {
+        if (!row) return false;
+        if (by_index) return row[i] != 0;
+        const double q = x / sx;  // floor(q) is q's truncation for q >= 0
+        return q >= 0 && q < double(nx) && row[static_cast<std::size_t>(q)] != 0;
+    }
+};
 
 // Collects the shell samples of bead b (fit p) through at(i, j, k).
 template <class At>
@@ -426,6 +447,7 @@ Shell gather(const At& at, const Geometry& G, const Fit& p, double w, std::size_
         }
         const std::size_t first = skip, last = first + (len - 1 - first) / stride * stride;  // offsets kept
         skip = stride - 1 - (len - 1 - last);  // left to skip in the next run
+        const MaskRow mask(excluded, mask_on_grid, r.j, r.k, y, z);
         for (auto i = r.a + static_cast<std::ptrdiff_t>(first); i <= r.b; i += static_cast<std::ptrdiff_t>(stride)) {
             const double x = (i + 0.5) * sp.x;
             if (cont) {
@@ -437,9 +459,7 @@ Shell gather(const At& at, const Geometry& G, const Fit& p, double w, std::size_
                 const double R = cont->radius_um - wall_margin;
                 if (R <= 0 || r2 > R * R) continue;
             }
-            if (excluded && (mask_on_grid ? (*excluded)(static_cast<std::size_t>(i), static_cast<std::size_t>(r.j),
-                                                        static_cast<std::size_t>(r.k)) != 0
-                                          : excluded_at(*excluded, x, y, z))) {
+            if (mask.excluded(i, x)) {
                 if (n_excluded) ++*n_excluded;
                 continue;
             }
