@@ -1,7 +1,7 @@
 // The standard normal CDF Phi(u) and density g(u) = exp(-u^2/2) / sqrt(2 pi)
 // from one exponential, branch-free so that a loop over samples vectorises
 // (the refinement evaluates both for every shell voxel and LM step: most of
-// its time). Inline: each caller's target (baseline x86-64, or an AVX2 clone)
+// its time). Inline: each caller's target (baseline x86-64, an AVX2 or an AVX-512 clone)
 // compiles its own copy.
 #pragma once
 

@@ -102,8 +102,15 @@ inline void ball_PF(double rho, double R, double s, double& P, double& F) {
     F = gir * (s + R * u);
 }
 
+// The sample loops below carry three clones, picked at load time by the CPU:
+// AVX-512 (x86-64-v4, eight doubles a vector), AVX2 (v3) and the baseline.
+// The AVX-512 clone took the refinement of `medium` from 1.19 to 0.91 s
+// (K = 1) and 1.35 to 1.05 s (K = 2), the paper's size 13.6 to 11.4 s, with
+// the same accuracy to the third digit; the vector width orders the sums,
+// so the last bits of a fit depend on the CPU (never on the thread count).
+
 // Linear levels (b_in, b_out, f) for fixed geometry.
-__attribute__((target_clones("arch=x86-64-v3", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 void solve_levels(const Shell& S, Fit& p, bool fringe) {
     double s00 = 0, s01 = 0, s02 = 0, s11 = 0, s12 = 0, s22 = 0, r0 = 0, r1 = 0, r2 = 0;
     const double cx = p.c[0], cy = p.c[1], cz = p.c[2], R = p.R, s = p.s;
@@ -133,7 +140,7 @@ void solve_levels(const Shell& S, Fit& p, bool fringe) {
 }
 
 // Residuals r and Jacobian J (by parameter: column r at J + r n) of fit f.
-__attribute__((target_clones("arch=x86-64-v3", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 void evaluate_model(const Shell& S, const Fit& f, bool fringe, double* r, double* J) {
     const double A = f.bin - f.bout;
     const double fr = f.f, is = 1.0 / f.s, R = f.R, s = f.s, bout = f.bout;
@@ -178,7 +185,7 @@ inline void dots_2x4(const double* a0, const double* a1, const double* const b[4
 // Jacobian J by parameter (column r at J + r n), over blocks of samples that
 // stay in the first-level cache (36 passes over the whole of a J larger than
 // the cache cost as much as the model itself).
-__attribute__((target_clones("arch=x86-64-v3", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 void normal_equations(const double* J, const double* w, const double* res, std::size_t n, double h[8][8], double g[8]) {
     constexpr int np = 8;
     constexpr std::size_t kBlock = 256;
@@ -223,7 +230,7 @@ void normal_equations(const double* J, const double* w, const double* res, std::
 // and the Jacobian row, both kept when the step is accepted, so the Huber
 // weights, the cost and the normal equations of the next iteration need
 // no further model evaluation.
-__attribute__((target_clones("arch=x86-64-v3", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double step_tol_um) {
     constexpr int np = 8;
     const std::size_t n = S.size();
@@ -321,7 +328,7 @@ Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double
 // shell's rows its reach crosses (rows in slice order: a binary search finds
 // the slices); those within reach are listed first, so the model runs
 // (vectorised) on them alone.
-__attribute__((target_clones("arch=x86-64-v3", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 void add_neighbours(Shell& S, const std::vector<const Fit*>& nbrs) {
     thread_local std::vector<std::uint32_t> idx;
     thread_local std::vector<double> d2s, P, F;  // squared distances of the listed samples, their P and F
