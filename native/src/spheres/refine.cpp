@@ -29,6 +29,7 @@ struct Fit {
     double R = 0, s = 1, f = 0, bin = 1, bout = 0;
     double rms = 0;
     bool ok = false;
+    bool coarse = false;  // a fit of the coarse round (RefineOptions::coarse), not refined at full resolution yet
 };
 
 // A shell's samples, one array per field (the model loop vectorises over them).
@@ -506,6 +507,7 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
     const bool early = !last && (refit || o.detection_voxel_um <= 1.5 * job.voxel);
     Fit p = start;
     p.ok = false;
+    p.coarse = false;
     double w = refit ? std::max(3.0 * job.voxel, 3.5 * p.s) : std::max(w0, 2.5 * p.s);
     // Plausibility: the edge must be glass over air and the fit near the start.
     auto plausible = [&](const Fit& f) {
@@ -560,7 +562,11 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
                                        (p.c[2] - before.c[2]) * (p.c[2] - before.c[2])) +
                              std::abs(p.R - before.R);
         if ((pass >= 1 || refit) && moved < 0.05 * job.voxel) break;
-        if (early && !refit && plausible(p)) break;
+        // A coarse round's fit is within about a tenth of a voxel: its first
+        // full-resolution shell is placed well enough, and the next round
+        // re-centres (`medium` at 1/2: refinement 1.17-1.19 -> 1.02-1.04 s,
+        // centre RMS 1.602 -> 1.601 um, seed 2 1.478 -> 1.476 um).
+        if (early && (!refit || start.coarse) && plausible(p)) break;
     }
     // What is left of a shell under a splash can let the blur run off (a
     // splash over a small bead): then the whole shell, splash and all.
@@ -671,7 +677,7 @@ std::size_t coarse_round(const RefineOptions& opt, double full_voxel, std::vecto
     for (std::size_t b = 0; b < cur.size(); ++b) {
         const Fit &f = next[b], &s = cur[b];
         const double shift = std::hypot(f.c[0] - s.c[0], f.c[1] - s.c[1], f.c[2] - s.c[2]);
-        if (f.ok && shift <= job.voxel && std::abs(f.R - s.R) <= job.voxel) cur[b] = f, ++kept;
+        if (f.ok && shift <= job.voxel && std::abs(f.R - s.R) <= job.voxel) cur[b] = f, cur[b].coarse = true, ++kept;
     }
     return kept;
 }
@@ -765,7 +771,7 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
         }
         // A failed fit keeps its previous values for the neighbours' model.
         for (std::size_t b = 0; b < beads.size(); ++b)
-            if (!next[b].ok) next[b] = cur[b];
+            if (!next[b].ok) next[b] = cur[b], next[b].coarse = false;
         cur = std::move(next);
         progress.report(double(r + 1) / std::max(1, opt.rounds));
     }
@@ -884,7 +890,7 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
             progress.report((r + double(pos) / double(order.size())) / rounds);
         }
         for (std::size_t b = 0; b < beads.size(); ++b)
-            if (!next[b].ok) next[b] = cur[b];
+            if (!next[b].ok) next[b] = cur[b], next[b].coarse = false;
         cur = std::move(next);
     }
     const std::size_t slabs = rep.slabs_read;
