@@ -159,8 +159,9 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
     // start it (RefineOptions::coarse, SegmentOptions::coarse_start). On
     // `medium` at 1/2 (beads of 4.7 voxels there) the round took the
     // refinement from 3.4 to 2.3 s, centre RMS 1.67 -> 1.60 um; at the paper's
-    // size at 1/4 (17 voxels) it saved nothing (refinement 15.0 -> 16.1 s,
-    // peak 1.0 -> 1.3 GB).
+    // size at 1/4 (17 voxels) it saved little (refinement 15.0 -> 16.1 s
+    // when introduced; 13.1-13.7 -> 12.0-12.8 s at ecb303a) for 0.26 GB more
+    // peak memory (1.0 -> 1.3 GB).
     Volume<float> coarse_gray;
     const bool coarse_start = opt.coarse_start > 0 ||
                               (opt.coarse_start < 0 && radius_vox_at(K) < opt.min_detection_radius_vox);
