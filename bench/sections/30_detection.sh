@@ -37,9 +37,28 @@ for spec in "${runs[@]}"; do
     fi
   done
 done
-/usr/bin/python3 - "$rows" "$WORK" "$ROOT/docs/images/bench_detection.png" <<'PY'
+# The issue's speed target, side by side: TomoDEM detecting at 1/2 (refined at
+# full resolution) against the peer at full scale, its most accurate and the
+# one with the most beads found per false bead; 3 interleaved pairs, medians.
+# (Not in --quick: the full-scale peer is most of this section's time.)
+target="$WORK/detection_target.csv"
+echo "phantom,rep,tomodem_s,peer_s" >"$target"
+if ((!QUICK)) && [[ -z "${DET_RUNS:-}" ]]; then
+  for spec in "small 25" "medium 27.5"; do
+    read -r ph vox <<<"$spec"
+    d=$(phantom_cached "$ph" "$ph")
+    for rep in 1 2 3; do
+      o="$WORK/det_target_${ph}_$rep"
+      measure "$o" "$T" segment "$d/tomogram.tif" --out "$o.csv" --downsample 2 --threads 2
+      measure "$o.peer" /usr/bin/python3 "$ROOT/bench/peers/skimage_segment.py" "$d/tomogram.tif" "$o.peer.csv" \
+        --voxel-um "$vox" --bead-radius-um 275 --downsample 1 --container "$d/container.json"
+      echo "$ph,$rep,$(cat "$o.wall"),$(cat "$o.peer.wall")" >>"$target"
+    done
+  done
+fi
+/usr/bin/python3 - "$rows" "$WORK" "$ROOT/docs/images/bench_detection.png" "$target" <<'PY'
 import csv, json, math, statistics, sys
-rows, work, png = sys.argv[1], sys.argv[2], sys.argv[3]
+rows, work, png, target = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4]
 out = []
 for r in csv.DictReader(open(rows)):
     c = json.load(open(r["json"]))
@@ -71,6 +90,21 @@ print("Centre and radius errors are over the matched pairs (`tomodem compare`, o
       "bead at full resolution, `tomodem --no-refine` keeps the detection-scale fit (volume-equivalent sphere). "
       "The peer runs one thread (SciPy/scikit-image), TomoDEM `--threads 2`; single runs (long). The peer is given "
       "the true container.json and bead radius (TomoDEM estimates both from the image).")
+pairs_t = list(csv.DictReader(open(target)))
+if pairs_t:
+    print()
+    print("Speed target (issue 4), 3 interleaved pairs: `tomodem segment --downsample 2` (refined at full resolution) "
+          "against the peer at full scale; medians, and the errors of the table's rows for these two runs.")
+    print()
+    print("| phantom | TomoDEM 1/2 (s) | skimage full (s) | TomoDEM faster by | TomoDEM found / RMS centre | skimage found / RMS centre |")
+    print("|---|---|---|---|---|---|")
+    for ph in dict.fromkeys(p["phantom"] for p in pairs_t):
+        t = statistics.median(float(p["tomodem_s"]) for p in pairs_t if p["phantom"] == ph)
+        k = statistics.median(float(p["peer_s"]) for p in pairs_t if p["phantom"] == ph)
+        acc = {o["tool"]: o for o in out if o["phantom"] == ph and
+               ((o["tool"] == "tomodem" and o["downsample"] == "2") or (o["tool"] == "skimage" and o["downsample"] == "1"))}
+        a = lambda tool: (f"{100 * acc[tool]['rate']:.1f} % / {acc[tool]['rms']:.2f} µm" if tool in acc else "")
+        print(f"| {ph} | {t:.2f} | {k:.2f} | {k / t:.1f}x | {a('tomodem')} | {a('skimage')} |")
 try:
     import matplotlib
     matplotlib.use("Agg")
