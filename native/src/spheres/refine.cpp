@@ -140,9 +140,15 @@ void solve_levels(const Shell& S, Fit& p, bool fringe) {
     }
 }
 
+// The Jacobian is kept in single precision: rounded to a float, an entry
+// moves H and g by a relative 6e-8, and the fixed point of the fit, where
+// g = 0, by about 1e-4 um (a thousandth of the paper-size centre error); the
+// normal equations' products then run twice as many to a vector.
+using JacobianValue = float;
+
 // Residuals r and Jacobian J (by parameter: column r at J + r n) of fit f.
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-void evaluate_model(const Shell& S, const Fit& f, bool fringe, double* r, double* J) {
+void evaluate_model(const Shell& S, const Fit& f, bool fringe, double* r, JacobianValue* J) {
     const double A = f.bin - f.bout;
     const double fr = f.f, is = 1.0 / f.s, R = f.R, s = f.s, bout = f.bout;
     const double cx = f.c[0], cy = f.c[1], cz = f.c[2];
@@ -158,21 +164,25 @@ void evaluate_model(const Shell& S, const Fit& f, bool fringe, double* r, double
         const double U = b.P + PN[t];
         r[t] = V[t] - (bout + A * U + fr * b.F + FN[t]);
         const double dm = (A * b.drho + fr * b.dF_drho) * ir;
-        double* j = &J[t];  // by parameter: parameter r at j[r * n]
-        j[0] = -dm * dx, j[n] = -dm * dy, j[2 * n] = -dm * dz;
-        j[3 * n] = A * b.dR + fr * b.dF_dR;
-        j[4 * n] = A * b.ds + fr * b.dF_ds;
-        j[5 * n] = fringe_on * b.F;
-        j[6 * n] = U;
-        j[7 * n] = 1.0 - U;
+        JacobianValue* j = &J[t];  // by parameter: parameter r at j[r * n]
+        j[0] = static_cast<JacobianValue>(-dm * dx), j[n] = static_cast<JacobianValue>(-dm * dy);
+        j[2 * n] = static_cast<JacobianValue>(-dm * dz);
+        j[3 * n] = static_cast<JacobianValue>(A * b.dR + fr * b.dF_dR);
+        j[4 * n] = static_cast<JacobianValue>(A * b.ds + fr * b.dF_ds);
+        j[5 * n] = static_cast<JacobianValue>(fringe_on * b.F);
+        j[6 * n] = static_cast<JacobianValue>(U);
+        j[7 * n] = static_cast<JacobianValue>(1.0 - U);
     }
 }
 
 // The 2 x 4 dot products of rows a0, a1 with b0..b3 over m samples, added to
-// out: eight independent sums, so the FMAs do not wait on one another.
-inline void dots_2x4(const double* a0, const double* a1, const double* const b[4], std::size_t m, double out[2][4]) {
-    double s00 = 0, s01 = 0, s02 = 0, s03 = 0, s10 = 0, s11 = 0, s12 = 0, s13 = 0;
-    const double *b0 = b[0], *b1 = b[1], *b2 = b[2], *b3 = b[3];
+// out: eight independent sums, so the FMAs do not wait on one another (over
+// one block of the normal equations, at most 256 samples, in the Jacobian's
+// precision; the blocks add up in double).
+inline void dots_2x4(const JacobianValue* a0, const JacobianValue* a1, const JacobianValue* const b[4], std::size_t m,
+                     double out[2][4]) {
+    JacobianValue s00 = 0, s01 = 0, s02 = 0, s03 = 0, s10 = 0, s11 = 0, s12 = 0, s13 = 0;
+    const JacobianValue *b0 = b[0], *b1 = b[1], *b2 = b[2], *b3 = b[3];
 #pragma omp simd reduction(+ : s00, s01, s02, s03, s10, s11, s12, s13)
     for (std::size_t t = 0; t < m; ++t) {
         s00 += a0[t] * b0[t], s01 += a0[t] * b1[t], s02 += a0[t] * b2[t], s03 += a0[t] * b3[t];
@@ -187,20 +197,21 @@ inline void dots_2x4(const double* a0, const double* a1, const double* const b[4
 // stay in the first-level cache (36 passes over the whole of a J larger than
 // the cache cost as much as the model itself).
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-void normal_equations(const double* J, const double* w, const double* res, std::size_t n, double h[8][8], double g[8]) {
+void normal_equations(const JacobianValue* J, const double* w, const double* res, std::size_t n, double h[8][8],
+                      double g[8]) {
     constexpr int np = 8;
     constexpr std::size_t kBlock = 256;
     double H[np][np] = {}, G[np] = {};
-    alignas(32) double WJ[np][kBlock];
+    alignas(64) JacobianValue WJ[np][kBlock];
     for (std::size_t t0 = 0; t0 < n; t0 += kBlock) {
         const std::size_t m = std::min(kBlock, n - t0);
         for (int r = 0; r < np; ++r) {
-            const double* jr = J + r * n + t0;
+            const JacobianValue* jr = J + r * n + t0;
 #pragma omp simd
-            for (std::size_t t = 0; t < m; ++t) WJ[r][t] = w[t0 + t] * jr[t];
+            for (std::size_t t = 0; t < m; ++t) WJ[r][t] = static_cast<JacobianValue>(w[t0 + t]) * jr[t];
         }
-        const double* lo[4] = {J + 0 * n + t0, J + 1 * n + t0, J + 2 * n + t0, J + 3 * n + t0};
-        const double* hi[4] = {J + 4 * n + t0, J + 5 * n + t0, J + 6 * n + t0, J + 7 * n + t0};
+        const JacobianValue* lo[4] = {J + 0 * n + t0, J + 1 * n + t0, J + 2 * n + t0, J + 3 * n + t0};
+        const JacobianValue* hi[4] = {J + 4 * n + t0, J + 5 * n + t0, J + 6 * n + t0, J + 7 * n + t0};
         for (int r = 0; r < np; r += 2) {
             double out[2][4] = {};
             dots_2x4(WJ[r], WJ[r + 1], lo, m, out);  // columns 0..3
@@ -240,10 +251,11 @@ Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double
     // trial by parameter: per-thread scratch kept between calls, every entry
     // written before it is read (fresh vectors were zeroed for every call:
     // 1.3 MB a call at the paper's 40,000 samples per shell).
-    thread_local std::vector<double> res, trial, w, a, J, Jt;
+    thread_local std::vector<double> res, trial, w, a;
+    thread_local std::vector<JacobianValue> J, Jt;
     res.resize(n), trial.resize(n), w.resize(n), a.resize(n);
     J.resize(n * np), Jt.resize(n * np);
-    auto evaluate = [&](const Fit& f, std::vector<double>& r_out, std::vector<double>& J_out) {
+    auto evaluate = [&](const Fit& f, std::vector<double>& r_out, std::vector<JacobianValue>& J_out) {
         evaluate_model(S, f, fringe, r_out.data(), J_out.data());
     };
     auto weighted_cost = [&](const std::vector<double>& r) {
