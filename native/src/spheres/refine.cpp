@@ -498,12 +498,18 @@ struct Job {
     double blur_um = 0;  // median blur s of the last round's fits (0: none yet): the scanner's, alike for every bead
 };
 
+// Half-width of a bead's first shell at full-resolution voxel `voxel`: 3
+// voxels plus 1.5 detection voxels (how far off a detection can start).
+double first_shell_um(const RefineOptions& o, double voxel) {
+    return o.shell_um > 0 ? o.shell_um : 3.0 * voxel + 1.5 * std::max(voxel, o.detection_voxel_um);
+}
+
 // One bead, one round: shells re-centred on the fit (see early below).
 template <class At>
 Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector<const Fit*>& nbrs, bool last,
                bool use_mask = true) {
     const RefineOptions& o = *job.opt;
-    const double w0 = o.shell_um > 0 ? o.shell_um : 3.0 * job.voxel + 1.5 * std::max(job.voxel, o.detection_voxel_um);
+    const double w0 = first_shell_um(o, job.voxel);
     const double margin = o.wall_margin_um >= 0 ? o.wall_margin_um : 3.0 * job.voxel;
     // A start that is already a fit (a later round: only the neighbours'
     // model changed) needs no wide first shell and may stop after one pass.
@@ -672,7 +678,7 @@ std::size_t coarse_round(const RefineOptions& opt, double full_voxel, std::vecto
     const Volume<float>& img = *opt.coarse;
     Job job{nullptr, {img.dims(), img.spacing(), 0, img.nz()}, std::min({img.spacing().x, img.spacing().y, img.spacing().z})};
     RefineOptions o = opt;
-    if (!(o.shell_um > 0)) o.shell_um = 3.0 * full_voxel + 1.5 * std::max(full_voxel, opt.detection_voxel_um);
+    o.shell_um = first_shell_um(opt, full_voxel);
     o.detection_voxel_um = job.voxel;
     job.opt = &o;
     const RingLookup rings = opt.rings ? RingLookup(*opt.rings, img.dims(), img.spacing()) : RingLookup();
@@ -739,6 +745,32 @@ void check_beads(const BeadList& beads) {
     }
 }
 
+// The fits every round starts from: the beads as given, blur sigma0.
+std::vector<Fit> starts_of(const BeadList& beads, double sigma0) {
+    std::vector<Fit> start(beads.size());
+    for (std::size_t b = 0; b < beads.size(); ++b) start[b] = start_of(beads[b], sigma0);
+    return start;
+}
+
+// The refinement's threads: RefineOptions::threads, or OpenMP's default.
+int team_size(const RefineOptions& opt) {
+    if (opt.threads > 0) return opt.threads;
+#ifdef _OPENMP
+    return omp_get_max_threads();
+#else
+    return 1;
+#endif
+}
+
+// The end of a round: a failed fit keeps its previous values for the
+// neighbours' model (no longer a coarse fit: it has had its full-resolution
+// round), and the round's fits become the current ones.
+void end_round(std::vector<Fit>& cur, std::vector<Fit>& next) {
+    for (std::size_t b = 0; b < cur.size(); ++b)
+        if (!next[b].ok) next[b] = cur[b], next[b].coarse = false;
+    cur = std::move(next);
+}
+
 }  // namespace
 
 double blurred_ball(double rho, double R, double s) {
@@ -752,40 +784,22 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
     check_beads(beads);
     if (gray.size() == 0) throw InvalidInput("refine: the gray image is empty");
     Job job{&opt, {gray.dims(), gray.spacing(), 0, gray.nz()}, std::min({gray.spacing().x, gray.spacing().y, gray.spacing().z})};
-    const double sigma0 = opt.initial_sigma_um > 0 ? opt.initial_sigma_um : job.voxel;
-    std::vector<Fit> start(beads.size()), cur;
-    for (std::size_t b = 0; b < beads.size(); ++b) start[b] = start_of(beads[b], sigma0);
-    cur = start;
+    const std::vector<Fit> start = starts_of(beads, opt.initial_sigma_um > 0 ? opt.initial_sigma_um : job.voxel);
+    std::vector<Fit> cur = start;
     const auto nbr = neighbours(beads, 8.0 * job.voxel + 2 * opt.detection_voxel_um);
     std::vector<std::size_t> all(beads.size());
     std::iota(all.begin(), all.end(), std::size_t{0});
     const RingLookup rings = opt.rings ? RingLookup(*opt.rings, gray.dims(), gray.spacing()) : RingLookup();
     const VolumeAt<T> at{gray, rings};
-    const int threads = opt.threads > 0 ? opt.threads : 0;
-    std::size_t coarse_kept = 0;
-    if (opt.coarse) {
-#ifdef _OPENMP
-        coarse_kept = coarse_round(opt, job.voxel, cur, nbr, threads > 0 ? threads : omp_get_max_threads());
-#else
-        coarse_kept = coarse_round(opt, job.voxel, cur, nbr, 1);
-#endif
-    }
-    for (int r = 0; r < std::max(1, opt.rounds); ++r) {
+    const int threads = team_size(opt);
+    const std::size_t coarse_kept = opt.coarse ? coarse_round(opt, job.voxel, cur, nbr, threads) : 0;
+    const int rounds = std::max(1, opt.rounds);
+    for (int r = 0; r < rounds; ++r) {
         job.blur_um = median_blur(cur);
         std::vector<Fit> next(beads.size());
-        if (threads > 0) refine_round(at, job, all, cur, next, nbr, threads, r + 1 == std::max(1, opt.rounds));
-        else {
-#ifdef _OPENMP
-            refine_round(at, job, all, cur, next, nbr, omp_get_max_threads(), r + 1 == std::max(1, opt.rounds));
-#else
-            refine_round(at, job, all, cur, next, nbr, 1, r + 1 == std::max(1, opt.rounds));
-#endif
-        }
-        // A failed fit keeps its previous values for the neighbours' model.
-        for (std::size_t b = 0; b < beads.size(); ++b)
-            if (!next[b].ok) next[b] = cur[b], next[b].coarse = false;
-        cur = std::move(next);
-        progress.report(double(r + 1) / std::max(1, opt.rounds));
+        refine_round(at, job, all, cur, next, nbr, threads, r + 1 == rounds);
+        end_round(cur, next);
+        progress.report(double(r + 1) / rounds);
     }
     RefineReport rep = finish(beads, start, cur);
     rep.coarse_kept = coarse_kept;
@@ -812,12 +826,10 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
                                 const RefineOptions& opt, const Progress& progress) {
     const Dims dims = reader.info().dims;
     Job job{&opt, {dims, spacing, 0, 0}, std::min({spacing.x, spacing.y, spacing.z})};
-    const double sigma0 = opt.initial_sigma_um > 0 ? opt.initial_sigma_um : job.voxel;
-    std::vector<Fit> start(beads.size()), cur;
-    for (std::size_t b = 0; b < beads.size(); ++b) start[b] = start_of(beads[b], sigma0);
-    cur = start;
+    const std::vector<Fit> start = starts_of(beads, opt.initial_sigma_um > 0 ? opt.initial_sigma_um : job.voxel);
+    std::vector<Fit> cur = start;
     const auto nbr = neighbours(beads, 8.0 * job.voxel + 2 * opt.detection_voxel_um);
-    const double w0 = opt.shell_um > 0 ? opt.shell_um : 3.0 * job.voxel + 1.5 * std::max(job.voxel, opt.detection_voxel_um);
+    const double w0 = first_shell_um(opt, job.voxel);
     // Slices each bead needs (its largest shell, with room for the fit to move).
     auto span_of = [&](const Fit& f) {
         const double reach = f.R * 1.35 + 2 * w0 + 4 * job.voxel;
@@ -840,12 +852,7 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
     const RingLookup rings = opt.rings ? RingLookup(*opt.rings, dims, spacing) : RingLookup();
     std::vector<std::ptrdiff_t> slot_slice(H, -1);
     RefineReport rep;
-    const int threads = opt.threads > 0 ? opt.threads :
-#ifdef _OPENMP
-                                        omp_get_max_threads();
-#else
-                                        1;
-#endif
+    const int threads = team_size(opt);
     struct RingAt {
         const T* ring;
         std::size_t H, slice, nx;
@@ -901,9 +908,7 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
             refine_round(at, job, batch, cur, next, nbr, threads, r + 1 == rounds);
             progress.report((r + double(pos) / double(order.size())) / rounds);
         }
-        for (std::size_t b = 0; b < beads.size(); ++b)
-            if (!next[b].ok) next[b] = cur[b], next[b].coarse = false;
-        cur = std::move(next);
+        end_round(cur, next);
     }
     const std::size_t slabs = rep.slabs_read;
     rep = finish(beads, start, cur);
