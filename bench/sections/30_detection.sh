@@ -15,6 +15,11 @@ echo
 # scale, each with refinement at full resolution and without (--no-refine);
 # --quick keeps the small phantom at full and 1/2 scale
 if [[ -n "${DET_RUNS:-}" ]]; then runs=("$DET_RUNS"); elif ((QUICK)); then runs=("small 25 1 2"); else runs=("small 25 1 2 4" "medium 27.5 1 2 4"); fi
+# skimage_run PREFIX PHANTOM_DIR VOXEL_UM K: the peer on that phantom at 1/K, under measure
+skimage_run() {
+  measure "$1" /usr/bin/python3 "$ROOT/bench/peers/skimage_segment.py" "$2/tomogram.tif" "$1.csv" \
+    --voxel-um "$3" --bead-radius-um 275 --downsample "$4" --container "$2/container.json"
+}
 rows="$WORK/detection_rows.csv"
 echo "phantom,tool,downsample,wall_s,rss_mb,json,beads_csv" >"$rows"
 for spec in "${runs[@]}"; do
@@ -30,8 +35,7 @@ for spec in "${runs[@]}"; do
     "$T" compare "$d/truth.csv" "$n.csv" --json "$n.cmp.json" --pairs "$n.pairs.csv" >/dev/null
     echo "$ph,tomodem --no-refine,$ds,$(cat "$n.wall"),$(cat "$n.rss"),$n.cmp.json,$n.csv" >>"$rows"
     p="$WORK/det_${ph}_ds${ds}_skimage"
-    if measure "$p" /usr/bin/python3 "$ROOT/bench/peers/skimage_segment.py" "$d/tomogram.tif" "$p.csv" \
-         --voxel-um "$vox" --bead-radius-um 275 --downsample "$ds" --container "$d/container.json"; then
+    if skimage_run "$p" "$d" "$vox" "$ds"; then
       "$T" compare "$d/truth.csv" "$p.csv" --json "$p.cmp.json" --pairs "$p.pairs.csv" >/dev/null
       echo "$ph,skimage,$ds,$(cat "$p.wall"),$(cat "$p.rss"),$p.cmp.json,$p.csv" >>"$rows"
     fi
@@ -50,8 +54,7 @@ if ((!QUICK)) && [[ -z "${DET_RUNS:-}" ]]; then
     for rep in 1 2 3; do
       o="$WORK/det_target_${ph}_$rep"
       measure "$o" "$T" segment "$d/tomogram.tif" --out "$o.csv" --downsample 2 --threads 2
-      measure "$o.peer" /usr/bin/python3 "$ROOT/bench/peers/skimage_segment.py" "$d/tomogram.tif" "$o.peer.csv" \
-        --voxel-um "$vox" --bead-radius-um 275 --downsample 1 --container "$d/container.json"
+      skimage_run "$o.peer" "$d" "$vox" 1
       echo "$ph,$rep,$(cat "$o.wall"),$(cat "$o.peer.wall")" >>"$target"
     done
   done
