@@ -76,4 +76,39 @@ T rank_value_linear(T* a, std::size_t m, std::size_t k) {
     return a[r];
 }
 
+// The value of rank k among the m floats that each(f) passes to f, one by
+// one, in any order but the same on both calls: what std::nth_element would
+// give on them, found without storing them. The first pass counts the top 16
+// bits of each number's order-preserving key, the second the low 16 bits of
+// the numbers in the one bucket holding rank k; the rank's key is then known
+// whole. (The noise estimate's 2 million absolute differences of neighbours
+// were stored and partially sorted: 60 ms, a quarter of the detection's
+// preprocessing at `medium` 1/2.) k < m, m the count each passes.
+template <class Each>
+float rank_value_streamed(std::size_t k, Each&& each) {
+    auto key = [](float x) {
+        std::uint32_t b;
+        std::memcpy(&b, &x, sizeof b);
+        return (b & 0x80000000u) ? ~b : b | 0x80000000u;  // increasing with x
+    };
+    thread_local std::vector<std::uint32_t> count;
+    count.assign(std::size_t{1} << 16, 0);
+    each([&](float x) { ++count[key(x) >> 16]; });
+    std::size_t below = 0;
+    std::uint32_t hi = 0;
+    while (below + count[hi] <= k) below += count[hi++];
+    count.assign(std::size_t{1} << 16, 0);
+    each([&](float x) {
+        const std::uint32_t q = key(x);
+        if ((q >> 16) == hi) ++count[q & 0xffffu];
+    });
+    std::uint32_t lo = 0;
+    while (below + count[lo] <= k) below += count[lo++];
+    const std::uint32_t q = (hi << 16) | lo;
+    const std::uint32_t b = (q & 0x80000000u) ? q & 0x7fffffffu : ~q;
+    float x;
+    std::memcpy(&x, &b, sizeof x);
+    return x;
+}
+
 }  // namespace tomodem

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "core/rank_value.hpp"
 #include "tomodem/preprocess.hpp"
 
 namespace tomodem {
@@ -230,16 +231,19 @@ template Volume<float> downsample_mean(const Volume<uint16_t>&, int);
 template Volume<float> downsample_mean(const Volume<float>&, int);
 
 double estimate_noise_sigma(const Volume<float>& v) {
-    std::vector<float> diffs;
     const std::size_t rows = v.ny() * v.nz();
+    if (v.nx() < 2 || rows == 0) return 0.0;
     const std::size_t step = std::max<std::size_t>(1, rows * v.nx() / 2000000);
-    for (std::size_t row = 0; row < rows; row += step) {
-        const float* p = v.data() + row * v.nx();
-        for (std::size_t i = 0; i + 1 < v.nx(); ++i) diffs.push_back(std::abs(p[i + 1] - p[i]));
-    }
-    if (diffs.empty()) return 0.0;
-    std::nth_element(diffs.begin(), diffs.begin() + diffs.size() / 2, diffs.end());
-    return 1.4826 * diffs[diffs.size() / 2] / std::sqrt(2.0);
+    const std::size_t m = (rows + step - 1) / step * (v.nx() - 1);
+    // The absolute differences of x-neighbours on every step-th row, in the
+    // same order on both passes of the selection.
+    auto each = [&](auto&& f) {
+        for (std::size_t row = 0; row < rows; row += step) {
+            const float* p = v.data() + row * v.nx();
+            for (std::size_t i = 0; i + 1 < v.nx(); ++i) f(std::abs(p[i + 1] - p[i]));
+        }
+    };
+    return 1.4826 * rank_value_streamed(m / 2, each) / std::sqrt(2.0);
 }
 
 TwoPhaseLevels isodata_levels(std::span<const float> values) {

@@ -42,5 +42,36 @@ TEST(RankValue, BothSelectionsGiveWhatNthElementGives) {
     }
 }
 
+// The streamed selection sees floats only through a generator, twice: the
+// same value as std::nth_element on the stored floats, for every case above
+// (as floats: ties, one value, both signs, wide magnitudes), on discrete
+// block-mean differences (multiples of 1/8, the noise estimate's case), and
+// on negative zeros beside positive ones.
+TEST(RankValue, StreamedSelectionGivesWhatNthElementGives) {
+    auto float_cases = cases();
+    std::vector<std::vector<float>> fc;
+    for (const auto& c : float_cases) fc.emplace_back(c.begin(), c.end());
+    std::mt19937_64 g(11);
+    std::vector<float> eighths(100000);
+    for (float& v : eighths) v = float(g() % 200) / 8.0f;
+    fc.push_back(eighths);
+    fc.push_back({0.0f, -0.0f, 0.0f, -0.0f, 1.0f, -1.0f});
+    for (const auto& c : fc) {
+        for (std::size_t k : {std::size_t{0}, c.size() / 3, c.size() / 2, c.size() - 1}) {
+            std::vector<float> want = c;
+            std::nth_element(want.begin(), want.begin() + static_cast<std::ptrdiff_t>(k), want.end());
+            int passes = 0;
+            const float got = rank_value_streamed(k, [&](auto&& f) {
+                ++passes;
+                for (float x : c) f(x);
+            });
+            EXPECT_EQ(passes, 2);
+            // Equal as values and in sign: -0 and +0 compare equal, and
+            // nth_element may give either where both are at rank k.
+            EXPECT_EQ(got, want[k]) << c.size() << " values, rank " << k;
+        }
+    }
+}
+
 }  // namespace
 }  // namespace tomodem
