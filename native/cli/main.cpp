@@ -9,6 +9,7 @@
 #include <iostream>
 #include <new>
 
+#include "allocator_tuning.hpp"
 #include "command.hpp"
 #include "tomodem/error.hpp"
 #include "tomodem/signal_cleanup.hpp"
@@ -34,6 +35,7 @@ void print_overview() {
 int main(int argc, char** argv) {
     using namespace tomodem;
     using namespace tomodem::cli;
+    tune_allocator(argv);
     install_error_handlers();
     install_partial_file_cleanup();
     std::ios::sync_with_stdio(true);

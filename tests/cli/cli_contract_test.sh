@@ -57,6 +57,25 @@ if has simulate; then
   printf '{"beads_csv": "neg.csv", ' >"$tmp/s.json"
   check "simulate broken json" "s.json" "$TOMODEM" simulate "$tmp/s.json" --out "$tmp/sim"
 fi
+# The CLI re-executes itself once with glibc's malloc tunables
+# (native/cli/allocator_tuning.cpp): the arguments (spaces, quotes, an empty
+# one), the exit status and the error line must come through it unchanged,
+# and the user's own GLIBC_TUNABLES or TOMODEM_MALLOC_TUNING=0 skip it.
+if has segment; then
+  odd="$tmp/a b'c.tif"
+  for env in "X=1" "TOMODEM_MALLOC_TUNING=0" "GLIBC_TUNABLES=glibc.malloc.arena_max=2"; do
+    check "segment odd name ($env)" "$odd" env "$env" "$TOMODEM" segment "$odd" --out "$tmp/o.csv" --voxel-um 4
+    env "$env" "$TOMODEM" segment "$odd" --out "$tmp/o.csv" --voxel-um 4 2>"$tmp/err.$env"
+    echo "$?" >>"$tmp/err.$env"
+  done
+  for env in "TOMODEM_MALLOC_TUNING=0" "GLIBC_TUNABLES=glibc.malloc.arena_max=2"; do
+    cmp -s "$tmp/err.X=1" "$tmp/err.$env" || { echo "FAIL re-execution changes the error or exit status ($env)"; fail=1; }
+  done
+  # An empty first file name stays the first argument (dropped, the error
+  # would name the second file).
+  "$TOMODEM" compare "" "two words.csv" 2>"$tmp/err.empty"
+  grep -qF "cannot read : " "$tmp/err.empty" || { echo "FAIL an empty argument through the re-execution:"; cat "$tmp/err.empty"; fail=1; }
+fi
 for f in o.csv o.json; do
   [[ -e "$tmp/$f" ]] && { echo "FAIL: $f was left behind after a failed run"; fail=1; }
 done
