@@ -546,8 +546,11 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
     // half the cost (`medium` seeds 1 / 2: refinement 2.5 -> 2.1 s, centre
     // RMS 1.35 -> 1.34 / 1.36 -> 1.36 um). From a coarser detection the fit
     // must re-centre first, and half a shell made that take more passes
-    // (and cost seed 1 a bead: centre RMS 1.67 -> 3.65 um).
-    const std::size_t stride = early && !refit ? 2 : 1;
+    // (and cost seed 1 a bead: centre RMS 1.67 -> 3.65 um). A start from
+    // the coarse round has re-centred already (within about a tenth of a
+    // voxel) and takes half a shell too (`medium` at 1/2, seeds 1 / 2: the
+    // run 1.12 -> 1.05 s, centre RMS 1.601 -> 1.599 / 1.476 -> 1.483 um).
+    const std::size_t stride = early && (!refit || start.coarse) ? 2 : 1;
     for (int pass = 0; pass < 4; ++pass) {
         // The excluded voxels (splashes) are left out once the start is a
         // fit: from a detection that is a voxel or more off, half a shell
