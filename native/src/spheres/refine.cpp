@@ -562,9 +562,16 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
         // seeds 1 / 2, from three quarters 1.35 / 1.36 um); where it does
         // not, the blur runs off and the check after the passes falls back.
         std::size_t n_masked = 0;
-        auto S = gather(at, job.G, p, w, o.max_samples, stride, nbrs, o.container, margin,
+        // The wide first shell of a start from the detection only brings the
+        // fit near enough for the narrow ones after it: every other voxel
+        // serves it (`medium` at 1/2: the run 1.27 -> 1.21 s, 5 interleaved;
+        // centre RMS 1.599 -> 1.597 um, seed 2 1.483 -> 1.480, small 1.356
+        // -> 1.351; the paper's size: refinement 10.3 -> 9.2 s, the same
+        // centre and radius RMS). Half of every pass cost a bead, above.
+        const std::size_t pass_stride = (!refit && !last && pass == 0) ? 2 : stride;
+        auto S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, o.container, margin,
                         refit && use_mask ? o.excluded : nullptr, &n_masked);
-        if (n_masked > 3 * S.size()) S = gather(at, job.G, p, w, o.max_samples, stride, nbrs, o.container, margin, nullptr), n_masked = 0;
+        if (n_masked > 3 * S.size()) S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, o.container, margin, nullptr), n_masked = 0;
         if (S.size() < 50) return start;
         if (pass == 0 && job.blur_um > 0 && (n_masked || (refit && blur_low(p)))) {
             // The last fit saw the splash: its blur and fringe may have bent
