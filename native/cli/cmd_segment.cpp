@@ -43,6 +43,7 @@ int run_segment(Args& a) {
     if (a.flag("no-ring-correction")) o.ring_correction = false;
     if (a.flag("coarse-start")) o.coarse_start = 1;
     if (a.flag("no-coarse-start")) o.coarse_start = 0;
+    if (a.flag("no-recover")) o.recover_missed = false;
     const auto report = a.option("report");
     const auto stages = a.option("stages-out");
     o.keep_stages = stages.has_value();
@@ -90,6 +91,9 @@ TOMOGRAM is a TIFF stack or a folder of single-slice TIFFs in name order.
                            full-resolution rounds start from that fit, or start them
                            from the detection (default: coarse start where the bead
                            radius at 1/K is below 8 voxels)
+  --no-recover             do not look for missed beads after the refinement (by
+                           default glass no refined bead covers, in bead-sized
+                           pieces, is fitted as beads the detection missed)
 Overrides of the estimates (all estimated from the image by default):
   --denoise gaussian|median|bilateral|none   --sigma-um S   --noise-sigma G
   --threshold G (one gray threshold)   --layer-um L (0: one global threshold)

@@ -55,6 +55,10 @@ struct SegmentOptions {
     // Final fits overlapping by more than this x the smaller radius: the
     // smaller is a fragment and is dropped (drop_overlapping_beads).
     double max_overlap = 0.25;
+    // After the refinement, the binary's glass that no bead covers, in
+    // pieces of at least recover_min_fraction of a bead, is fitted as beads
+    // the detection missed (with the refined beads held as neighbours).
+    bool recover_missed = true;
 };
 
 struct StageRecord {
@@ -81,6 +85,7 @@ struct SegmentReport {
     std::size_t beads = 0;
     std::size_t overlap_dropped = 0;  // fragments removed after the fit (drop_overlapping_beads)
     std::size_t splashes_dropped = 0; // small regions that are not glass, removed after refinement (drop_splashes)
+    std::size_t recovered = 0;        // beads found in glass no detected bead covered (SegmentOptions::recover_missed)
     double ring_max_gray = 0;         // largest ring offset taken out before the refinement (0: none)
     std::vector<StageRecord> stages;
     double wall_s = 0, peak_rss_mb = 0;

@@ -36,6 +36,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -118,6 +119,27 @@ struct RefineReport;
 // per-bead levels of refine_beads (same order as beads); returns the count.
 std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double glass_level, double void_level);
 
+// Candidates for beads the detection missed: the glass of the detection
+// binary that no bead of the list covers (within its radius plus one voxel
+// of the binary), in 6-connected pieces of at least min_fraction of a bead
+// of reference_radius_um; one per piece, at its centroid with that radius,
+// id 0, for the refinement to fit (segment's recovery of missed beads).
+BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadList& beads, double reference_radius_um,
+                                    double min_fraction = 0.2);
+
+struct RefineOptions;
+struct RefineReport;
+// Fits the candidates of uncovered_glass_candidates as beads, the beads of
+// the list held at their refined edges (refined: their refinement's report,
+// RefineOptions::held), through refine (refine_beads or
+// refine_beads_from_tiff with options); appends the candidates it fitted
+// (ids after the largest) and their levels to refined, except those that
+// overlap a bead of the list (or an earlier one) by more than max_overlap x
+// the smaller radius (drop_overlapping_beads' measure). Returns how many.
+std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<uint8_t>& binary,
+                           double reference_radius_um, double max_overlap, const RefineOptions& options,
+                           const std::function<RefineReport(BeadList&, const RefineOptions&)>& refine);
+
 struct RefineOptions {
     double shell_um = -1;          // half-width of the first shell; < 0: 3 voxels + 1.5 x detection voxel
     double detection_voxel_um = 0; // voxel size the beads were detected at (sets the first shell)
@@ -139,6 +161,12 @@ struct RefineOptions {
     const Volume<float>* coarse = nullptr;
     int threads = 0;               // 0: OpenMP default
     double slab_memory_mb = 1024;  // refine_beads_from_tiff: memory for the slab window
+    // With held: the beads before index held->interior_level.size() are
+    // held at their values, their edges (levels, blur, fringe) those of this
+    // earlier report, as the neighbours of the beads after them, which alone
+    // are refined (segment's recovery of missed beads). Held beads are left
+    // out of the returned counts and levels (NaN).
+    const struct RefineReport* held = nullptr;
 };
 
 struct RefineReport {
@@ -150,6 +178,9 @@ struct RefineReport {
     // Per bead, in list order: the fitted gray levels inside and outside its
     // edge (b_in, b_out of the model); NaN where the fit failed.
     std::vector<double> interior_level, exterior_level;
+    // ... and its blur sigma (um) and fringe amplitude f (gray): with the
+    // levels, the edge a later refinement holds it at (RefineOptions::held).
+    std::vector<double> blur_um, fringe_gray;
 };
 
 // Refines beads in place (centre, radius, quality = 1 / (1 + rms residual / contrast)).

@@ -693,8 +693,9 @@ std::size_t coarse_round(const RefineOptions& opt, double full_voxel, std::vecto
     job.opt = &o;
     const RingLookup rings = opt.rings ? RingLookup(*opt.rings, img.dims(), img.spacing()) : RingLookup();
     const VolumeAt<float> at{img, rings};
-    std::vector<std::size_t> all(cur.size());
-    std::iota(all.begin(), all.end(), std::size_t{0});
+    const std::size_t held = opt.held ? std::min(cur.size(), opt.held->interior_level.size()) : 0;
+    std::vector<std::size_t> all(cur.size() - held);
+    std::iota(all.begin(), all.end(), held);
     std::vector<Fit> next(cur.size());
     // Not the last round: the coarse fit only starts the full-resolution
     // ones, and the looser stop of such a round serves it (`medium` at 1/2,
@@ -702,7 +703,7 @@ std::size_t coarse_round(const RefineOptions& opt, double full_voxel, std::vecto
     // fits kept, centre RMS 1.609 -> 1.602 um).
     refine_round(at, job, all, cur, next, nbr, threads, false);
     std::size_t kept = 0;
-    for (std::size_t b = 0; b < cur.size(); ++b) {
+    for (std::size_t b : all) {
         const Fit &f = next[b], &s = cur[b];
         const double shift = std::hypot(f.c[0] - s.c[0], f.c[1] - s.c[1], f.c[2] - s.c[2]);
         if (f.ok && shift <= job.voxel && std::abs(f.R - s.R) <= job.voxel) cur[b] = f, cur[b].coarse = true, ++kept;
@@ -719,11 +720,11 @@ Fit start_of(const Bead& b, double sigma) {
     return f;
 }
 
-RefineReport finish(BeadList& beads, const std::vector<Fit>& start, const std::vector<Fit>& fits) {
+RefineReport finish(BeadList& beads, const std::vector<Fit>& start, const std::vector<Fit>& fits, std::size_t held) {
     RefineReport rep;
     rep.interior_level.assign(beads.size(), std::numeric_limits<double>::quiet_NaN());
-    rep.exterior_level = rep.interior_level;
-    for (std::size_t b = 0; b < beads.size(); ++b) {
+    rep.exterior_level = rep.blur_um = rep.fringe_gray = rep.interior_level;
+    for (std::size_t b = held; b < beads.size(); ++b) {
         const Fit& f = fits[b];
         if (!f.ok) {
             ++rep.failed;
@@ -731,6 +732,7 @@ RefineReport finish(BeadList& beads, const std::vector<Fit>& start, const std::v
         }
         ++rep.refined;
         rep.interior_level[b] = f.bin, rep.exterior_level[b] = f.bout;
+        rep.blur_um[b] = f.s, rep.fringe_gray[b] = f.f;
         rep.mean_shift_um += std::hypot(f.c[0] - start[b].c[0], f.c[1] - start[b].c[1], f.c[2] - start[b].c[2]);
         rep.mean_dr_um += f.R - start[b].R;
         rep.mean_sigma_um += f.s;
@@ -755,11 +757,33 @@ void check_beads(const BeadList& beads) {
     }
 }
 
-// The fits every round starts from: the beads as given, blur sigma0.
-std::vector<Fit> starts_of(const BeadList& beads, double sigma0) {
+// The fits every round starts from: the beads as given, blur sigma0; held
+// beads (RefineOptions::held) as fits with their earlier edges.
+std::vector<Fit> starts_of(const BeadList& beads, double sigma0, const RefineOptions& opt) {
     std::vector<Fit> start(beads.size());
     for (std::size_t b = 0; b < beads.size(); ++b) start[b] = start_of(beads[b], sigma0);
+    if (opt.held) {
+        const RefineReport& h = *opt.held;
+        for (std::size_t b = 0; b < std::min(beads.size(), h.interior_level.size()); ++b) {
+            Fit& f = start[b];
+            if (b < h.blur_um.size() && std::isfinite(h.blur_um[b]) && std::isfinite(h.interior_level[b])) {
+                f.s = h.blur_um[b], f.f = h.fringe_gray[b];
+                f.bin = h.interior_level[b], f.bout = h.exterior_level[b];
+            }
+            f.ok = true;  // held: a neighbour at its fit, never refitted
+        }
+    }
     return start;
+}
+
+// How many beads lead the list held (RefineOptions::held), and the others, refined.
+std::size_t held_count(const BeadList& beads, const RefineOptions& opt) {
+    return opt.held ? std::min(beads.size(), opt.held->interior_level.size()) : 0;
+}
+std::vector<std::size_t> refined_indices(const BeadList& beads, const RefineOptions& opt) {
+    std::vector<std::size_t> which(beads.size() - held_count(beads, opt));
+    std::iota(which.begin(), which.end(), held_count(beads, opt));
+    return which;
 }
 
 // The refinement's threads: RefineOptions::threads, or OpenMP's default.
@@ -794,11 +818,10 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
     check_beads(beads);
     if (gray.size() == 0) throw InvalidInput("refine: the gray image is empty");
     Job job{&opt, {gray.dims(), gray.spacing(), 0, gray.nz()}, std::min({gray.spacing().x, gray.spacing().y, gray.spacing().z})};
-    const std::vector<Fit> start = starts_of(beads, opt.initial_sigma_um > 0 ? opt.initial_sigma_um : job.voxel);
+    const std::vector<Fit> start = starts_of(beads, opt.initial_sigma_um > 0 ? opt.initial_sigma_um : job.voxel, opt);
     std::vector<Fit> cur = start;
     const auto nbr = neighbours(beads, 8.0 * job.voxel + 2 * opt.detection_voxel_um);
-    std::vector<std::size_t> all(beads.size());
-    std::iota(all.begin(), all.end(), std::size_t{0});
+    const std::vector<std::size_t> all = refined_indices(beads, opt);
     const RingLookup rings = opt.rings ? RingLookup(*opt.rings, gray.dims(), gray.spacing()) : RingLookup();
     const VolumeAt<T> at{gray, rings};
     const int threads = team_size(opt);
@@ -811,7 +834,7 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
         end_round(cur, next);
         progress.report(double(r + 1) / rounds);
     }
-    RefineReport rep = finish(beads, start, cur);
+    RefineReport rep = finish(beads, start, cur, held_count(beads, opt));
     rep.coarse_kept = coarse_kept;
     return rep;
 }
@@ -836,7 +859,7 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
                                 const RefineOptions& opt, const Progress& progress) {
     const Dims dims = reader.info().dims;
     Job job{&opt, {dims, spacing, 0, 0}, std::min({spacing.x, spacing.y, spacing.z})};
-    const std::vector<Fit> start = starts_of(beads, opt.initial_sigma_um > 0 ? opt.initial_sigma_um : job.voxel);
+    const std::vector<Fit> start = starts_of(beads, opt.initial_sigma_um > 0 ? opt.initial_sigma_um : job.voxel, opt);
     std::vector<Fit> cur = start;
     const auto nbr = neighbours(beads, 8.0 * job.voxel + 2 * opt.detection_voxel_um);
     const double w0 = first_shell_um(opt, job.voxel);
@@ -878,8 +901,7 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
     const int rounds = std::max(1, opt.rounds);
     for (int r = 0; r < rounds; ++r) {
         job.blur_um = median_blur(cur);
-        std::vector<std::size_t> order(beads.size());
-        std::iota(order.begin(), order.end(), std::size_t{0});
+        std::vector<std::size_t> order = refined_indices(beads, opt);
         std::vector<std::pair<std::size_t, std::size_t>> spans(beads.size());
         for (std::size_t b = 0; b < beads.size(); ++b) spans[b] = span_of(cur[b]);
         std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -893,12 +915,18 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
             std::vector<std::size_t> batch;
             while (pos < order.size() && spans[order[pos]].second < k1) batch.push_back(order[pos++]);
             if (batch.empty()) batch.push_back(order[pos++]);  // cannot happen: H covers every span
-            // Read the slices of [k0, k1) not yet in the ring into their
+            // The batch's beads need the slices up to the end of their
+            // spans only (a few beads, as in the recovery of missed ones,
+            // need a few slices, not the window).
+            std::size_t kb = k0 + 1;
+            for (std::size_t b : batch) kb = std::max(kb, spans[b].second + 1);
+            kb = std::min(kb, k1);
+            // Read the slices of [k0, kb) not yet in the ring into their
             // places, on the team (pread: the reader is safe to share): while
             // one thread copied them out of the page cache the other waited
             // (paper-size refinement 16.6-17.3 -> 14.9-16.0 s on the team).
             std::vector<std::size_t> missing;
-            for (std::size_t k = k0; k < k1; ++k)
+            for (std::size_t k = k0; k < kb; ++k)
                 if (slot_slice[k % H] != static_cast<std::ptrdiff_t>(k)) missing.push_back(k);
             std::exception_ptr failed;  // an exception must not leave the parallel loop
 #pragma omp parallel for schedule(static) num_threads(threads)
@@ -914,14 +942,14 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
             for (std::size_t k : missing) slot_slice[k % H] = static_cast<std::ptrdiff_t>(k);
             rep.slabs_read += missing.size();
             job.G.k_begin = k0;
-            job.G.k_end = k1;
+            job.G.k_end = kb;
             refine_round(at, job, batch, cur, next, nbr, threads, r + 1 == rounds);
             progress.report((r + double(pos) / double(order.size())) / rounds);
         }
         end_round(cur, next);
     }
     const std::size_t slabs = rep.slabs_read;
-    rep = finish(beads, start, cur);
+    rep = finish(beads, start, cur, held_count(beads, opt));
     rep.slabs_read = slabs;
     rep.coarse_kept = coarse_kept;
     return rep;

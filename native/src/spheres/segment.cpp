@@ -205,18 +205,19 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
     clock.done("fit_spheres");
     res.beads = std::move(fit.beads);
 
+    // The binary stays until the recovery of missed beads has read it.
     if (opt.keep_stages) {
         res.binary = std::move(pre.binary);
         res.distance = std::move(dist);
         res.labels = std::move(ws.labels);
     } else {
-        pre.binary = Volume<uint8_t>();
         dist = Volume<float>();
         ws.labels = LabelVolume();
     }
+    const Volume<uint8_t>& binary = opt.keep_stages ? res.binary : pre.binary;
 
+    RefineOptions ro = opt.refine_options;
     if (opt.refine && !res.beads.empty()) {
-        RefineOptions ro = opt.refine_options;
         ro.detection_voxel_um = vox;
         ro.threads = opt.threads;
         if (!ro.container) {
@@ -231,14 +232,23 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
             rep.ring_max_gray = pre.rings.max_abs();
         }
         if (coarse_gray.size()) ro.coarse = &coarse_gray;
-        rep.refine = src.refine(res.beads, ro, gray.size() ? &gray : nullptr, progress.sub(0.65, 1.0, "refine"));
+        rep.refine = src.refine(res.beads, ro, gray.size() ? &gray : nullptr, progress.sub(0.65, 0.95, "refine"));
         rep.refined = true;
-        coarse_gray = Volume<float>();
         clock.done("refine");
     }
-    if (opt.keep_stages) res.splash_mask = std::move(pre.splash_mask);
     // Bead ids are still the fit's labels here (1..n).
     const std::size_t fitted = res.beads.size();
+    if (rep.refined && opt.recover_missed) {
+        rep.recovered = recover_missed(res.beads, rep.refine, binary, rep.fit.reference_radius_um, opt.max_overlap, ro,
+                                       [&](BeadList& beads, const RefineOptions& o) {
+                                           return src.refine(beads, o, gray.size() ? &gray : nullptr,
+                                                             progress.sub(0.95, 1.0, "recover"));
+                                       });
+        clock.done("recover_missed");
+    }
+    coarse_gray = Volume<float>();
+    if (!opt.keep_stages) pre.binary = Volume<uint8_t>();
+    if (opt.keep_stages) res.splash_mask = std::move(pre.splash_mask);
     if (rep.refined) {
         rep.splashes_dropped = drop_splashes(res.beads, rep.refine, pre.report.levels.glass_level,
                                              pre.report.levels.void_level);
@@ -477,6 +487,7 @@ nlohmann::json to_json(const SegmentReport& r) {
     j["counts"] = to_json(r.fit);
     j["counts"]["found"] = r.beads;
     j["counts"]["dropped_overlapping"] = r.overlap_dropped;
+    j["counts"]["recovered"] = r.recovered;
     j["counts"]["dropped_splashes"] = r.splashes_dropped;
     j["refined"] = r.refined;
     if (r.refined) j["refine"] = to_json(r.refine);
