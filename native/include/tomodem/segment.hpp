@@ -56,8 +56,8 @@ struct SegmentOptions {
     // smaller is a fragment and is dropped (drop_overlapping_beads).
     double max_overlap = 0.25;
     // After the refinement, the binary's glass that no bead covers, in
-    // pieces of at least recover_min_fraction of a bead, is fitted as beads
-    // the detection missed (with the refined beads held as neighbours).
+    // pieces of at least a fifth of a bead, is fitted as beads the detection
+    // missed (with the refined beads held as neighbours: recover_missed).
     bool recover_missed = true;
 };
 

@@ -128,7 +128,6 @@ BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadLis
                                     double min_fraction = 0.2);
 
 struct RefineOptions;
-struct RefineReport;
 // Fits the candidates of uncovered_glass_candidates as beads, the beads of
 // the list held at their refined edges (refined: their refinement's report,
 // RefineOptions::held), through refine (refine_beads or
@@ -166,7 +165,7 @@ struct RefineOptions {
     // earlier report, as the neighbours of the beads after them, which alone
     // are refined (segment's recovery of missed beads). Held beads are left
     // out of the returned counts and levels (NaN).
-    const struct RefineReport* held = nullptr;
+    const RefineReport* held = nullptr;
 };
 
 struct RefineReport {

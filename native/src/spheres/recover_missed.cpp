@@ -11,11 +11,13 @@
 // to within a voxel, and what is left in bead-sized pieces is a bead no one
 // found.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <numbers>
 #include <vector>
 
+#include "preprocess/components.hpp"
 #include "tomodem/spheres.hpp"
 
 namespace tomodem {
@@ -56,31 +58,26 @@ BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadLis
     }
     const double bead_voxels = 4.0 / 3.0 * std::numbers::pi * std::pow(reference_radius_um, 3) / (s.x * s.y * s.z);
     const double min_voxels = std::max(8.0, min_fraction * bead_voxels);
-    // 6-connected pieces of what is left, in voxel order (deterministic).
-    std::vector<std::size_t> stack;
-    for (std::size_t p0 = 0; p0 < d.count(); ++p0) {
-        if (!left[p0]) continue;
-        left[p0] = 0;
-        stack.assign(1, p0);
-        double n = 0, sx = 0, sy = 0, sz = 0;
-        while (!stack.empty()) {
-            const std::size_t p = stack.back();
-            stack.pop_back();
-            const std::size_t i = p % d.nx, j = (p / d.nx) % d.ny, k = p / d.slice();
-            n += 1, sx += double(i), sy += double(j), sz += double(k);
-            auto visit = [&](std::size_t q) {
-                if (left[q]) left[q] = 0, stack.push_back(q);
-            };
-            if (i > 0) visit(p - 1);
-            if (i + 1 < d.nx) visit(p + 1);
-            if (j > 0) visit(p - d.nx);
-            if (j + 1 < d.ny) visit(p + d.nx);
-            if (k > 0) visit(p - d.slice());
-            if (k + 1 < d.nz) visit(p + d.slice());
+    // 6-connected pieces of what is left (preprocess's run labelling); each
+    // piece's root is its first run in raster order, so the candidates come
+    // in the order of their first voxels.
+    const Components c = label_components(
+        d, [&](std::size_t p) { return left[p] != 0; }, [](std::size_t) { return false; }, false);
+    std::vector<std::array<double, 3>> sum(c.runs.size(), {0.0, 0.0, 0.0});  // per root run: voxel index sums
+    for (std::size_t r = 0; r + 1 < c.row_first.size(); ++r) {
+        const double j = double(r % d.ny), k = double(r / d.ny);
+        for (std::size_t t = c.row_first[r]; t < c.row_first[r + 1]; ++t) {
+            const Run& run = c.runs[t];
+            const double len = double(run.b - run.a + 1);
+            auto& q = sum[c.root[t]];
+            q[0] += 0.5 * (double(run.a) + double(run.b)) * len, q[1] += j * len, q[2] += k * len;
         }
-        if (n < min_voxels) continue;
+    }
+    for (std::size_t t = 0; t < c.runs.size(); ++t) {
+        if (c.root[t] != t || double(c.size[t]) < min_voxels) continue;
+        const double n = double(c.size[t]);
         Bead b;
-        b.centre_um = {(sx / n + 0.5) * s.x, (sy / n + 0.5) * s.y, (sz / n + 0.5) * s.z};
+        b.centre_um = {(sum[t][0] / n + 0.5) * s.x, (sum[t][1] / n + 0.5) * s.y, (sum[t][2] / n + 0.5) * s.z};
         b.radius_um = reference_radius_um;
         b.status = BeadStatus::Auto;
         out.push_back(b);

@@ -672,6 +672,18 @@ struct VolumeAt {
     void prefetch(std::size_t i, std::size_t j, std::size_t k) const { __builtin_prefetch(&gray(i, j, k)); }
 };
 
+// Of n beads, how many lead the list held (RefineOptions::held), and the
+// others, refined.
+std::size_t held_count(std::size_t n, const RefineOptions& opt) {
+    return opt.held ? std::min(n, opt.held->interior_level.size()) : 0;
+}
+std::vector<std::size_t> refined_indices(std::size_t n, const RefineOptions& opt) {
+    const std::size_t held = held_count(n, opt);
+    std::vector<std::size_t> which(n - held);
+    std::iota(which.begin(), which.end(), held);
+    return which;
+}
+
 // The coarse round (RefineOptions::coarse): every bead fitted once on the
 // detection-scale image, where a shell holds K^3 times fewer voxels, so that
 // the full-resolution rounds start from a fit (a narrow shell, one or two
@@ -693,9 +705,7 @@ std::size_t coarse_round(const RefineOptions& opt, double full_voxel, std::vecto
     job.opt = &o;
     const RingLookup rings = opt.rings ? RingLookup(*opt.rings, img.dims(), img.spacing()) : RingLookup();
     const VolumeAt<float> at{img, rings};
-    const std::size_t held = opt.held ? std::min(cur.size(), opt.held->interior_level.size()) : 0;
-    std::vector<std::size_t> all(cur.size() - held);
-    std::iota(all.begin(), all.end(), held);
+    const std::vector<std::size_t> all = refined_indices(cur.size(), opt);
     std::vector<Fit> next(cur.size());
     // Not the last round: the coarse fit only starts the full-resolution
     // ones, and the looser stop of such a round serves it (`medium` at 1/2,
@@ -776,16 +786,6 @@ std::vector<Fit> starts_of(const BeadList& beads, double sigma0, const RefineOpt
     return start;
 }
 
-// How many beads lead the list held (RefineOptions::held), and the others, refined.
-std::size_t held_count(const BeadList& beads, const RefineOptions& opt) {
-    return opt.held ? std::min(beads.size(), opt.held->interior_level.size()) : 0;
-}
-std::vector<std::size_t> refined_indices(const BeadList& beads, const RefineOptions& opt) {
-    std::vector<std::size_t> which(beads.size() - held_count(beads, opt));
-    std::iota(which.begin(), which.end(), held_count(beads, opt));
-    return which;
-}
-
 // The refinement's threads: RefineOptions::threads, or OpenMP's default.
 int team_size(const RefineOptions& opt) {
     if (opt.threads > 0) return opt.threads;
@@ -821,7 +821,7 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
     const std::vector<Fit> start = starts_of(beads, opt.initial_sigma_um > 0 ? opt.initial_sigma_um : job.voxel, opt);
     std::vector<Fit> cur = start;
     const auto nbr = neighbours(beads, 8.0 * job.voxel + 2 * opt.detection_voxel_um);
-    const std::vector<std::size_t> all = refined_indices(beads, opt);
+    const std::vector<std::size_t> all = refined_indices(beads.size(), opt);
     const RingLookup rings = opt.rings ? RingLookup(*opt.rings, gray.dims(), gray.spacing()) : RingLookup();
     const VolumeAt<T> at{gray, rings};
     const int threads = team_size(opt);
@@ -834,7 +834,7 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
         end_round(cur, next);
         progress.report(double(r + 1) / rounds);
     }
-    RefineReport rep = finish(beads, start, cur, held_count(beads, opt));
+    RefineReport rep = finish(beads, start, cur, held_count(beads.size(), opt));
     rep.coarse_kept = coarse_kept;
     return rep;
 }
@@ -901,7 +901,7 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
     const int rounds = std::max(1, opt.rounds);
     for (int r = 0; r < rounds; ++r) {
         job.blur_um = median_blur(cur);
-        std::vector<std::size_t> order = refined_indices(beads, opt);
+        std::vector<std::size_t> order = refined_indices(beads.size(), opt);
         std::vector<std::pair<std::size_t, std::size_t>> spans(beads.size());
         for (std::size_t b = 0; b < beads.size(); ++b) spans[b] = span_of(cur[b]);
         std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -949,7 +949,7 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
         end_round(cur, next);
     }
     const std::size_t slabs = rep.slabs_read;
-    rep = finish(beads, start, cur, held_count(beads, opt));
+    rep = finish(beads, start, cur, held_count(beads.size(), opt));
     rep.slabs_read = slabs;
     rep.coarse_kept = coarse_kept;
     return rep;

@@ -247,8 +247,8 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
         clock.done("recover_missed");
     }
     coarse_gray = Volume<float>();
-    if (!opt.keep_stages) pre.binary = Volume<uint8_t>();
     if (opt.keep_stages) res.splash_mask = std::move(pre.splash_mask);
+    else pre.binary = Volume<uint8_t>();
     if (rep.refined) {
         rep.splashes_dropped = drop_splashes(res.beads, rep.refine, pre.report.levels.glass_level,
                                              pre.report.levels.void_level);
