@@ -589,7 +589,15 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
                                        (p.c[1] - before.c[1]) * (p.c[1] - before.c[1]) +
                                        (p.c[2] - before.c[2]) * (p.c[2] - before.c[2])) +
                              std::abs(p.R - before.R);
-        if ((pass >= 1 || refit) && moved < 0.05 * job.voxel) break;
+        // A refit with a later round to follow stops once it moved less than
+        // half a voxel: the shell it stands on is placed well enough, and
+        // the next round re-centres (`medium` at 1/2: the middle round 1612
+        // -> 1002 shells, 0.32 -> 0.18 s; centre RMS 1.602 -> 1.604 um, seed
+        // 2 1.499 -> 1.501, small 1.351 -> 1.353). Stopping every refit after
+        // one shell kept a splash that had moved further (seed 2 at full
+        // scale: one false bead more).
+        const double settled = early && refit ? 0.5 : 0.05;
+        if ((pass >= 1 || refit) && moved < settled * job.voxel) break;
         // A coarse round's fit is within about a tenth of a voxel: its first
         // full-resolution shell is placed well enough, and the next round
         // re-centres (`medium` at 1/2: refinement 1.17-1.19 -> 1.02-1.04 s,
