@@ -528,12 +528,16 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
     p.coarse = false;
     double w = refit ? std::max(3.0 * job.voxel, 3.5 * p.s) : std::max(w0, 2.5 * p.s);
     // Plausibility: the edge must be glass over air and the fit near the start.
-    auto plausible = [&](const Fit& f) {
+    // The fit's sphere within reach (times `times`) of the start: centre and radius.
+    auto near_start = [&](const Fit& f, double times = 1.0) {
         const double shift = std::sqrt((f.c[0] - start.c[0]) * (f.c[0] - start.c[0]) +
                                        (f.c[1] - start.c[1]) * (f.c[1] - start.c[1]) +
                                        (f.c[2] - start.c[2]) * (f.c[2] - start.c[2]));
-        return f.ok && f.bin > f.bout && f.s > 0.15 * job.voxel && f.s < 0.5 * start.R &&
-               std::abs(f.R - start.R) < 0.35 * start.R + w0 && shift < 0.35 * start.R + w0;
+        const double reach = times * (0.35 * start.R + w0);
+        return std::abs(f.R - start.R) < reach && shift < reach;
+    };
+    auto plausible = [&](const Fit& f) {
+        return f.ok && f.bin > f.bout && f.s > 0.15 * job.voxel && f.s < 0.5 * start.R && near_start(f);
     };
     // A blur below 1/1.5 of the beads' median: the fit bent to a splash.
     auto blur_low = [&](const Fit& f) { return job.blur_um > 0 && f.s < job.blur_um / 1.5; };
@@ -584,6 +588,14 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
         if (pass == 0) solve_levels(S, p, o.fringe);
         const Fit before = p;
         p = levenberg_marquardt(S, p, o.fringe, 20, early ? 0.01 * job.voxel : 0.0);
+        // A sphere that ran far out of reach of its start does not come
+        // back: its next shell, centred on it, is wider still (a missed-bead
+        // candidate on no bead: R 263 -> 647 -> 30,000 um, 40,000 samples a
+        // pass; the same bytes on `medium`, seed 2 and `small` at 1/1 and
+        // 1/2). Some fits just out of reach do come back: stopping at the
+        // reach itself cost `medium` 0.005 um of centre RMS, and stopping on
+        // a blur over half the radius cost seed 2 a bead at 1/2.
+        if (!near_start(p, 2.0)) break;
         w = std::max(3.0 * job.voxel, 3.5 * p.s);
         const double moved = std::sqrt((p.c[0] - before.c[0]) * (p.c[0] - before.c[0]) +
                                        (p.c[1] - before.c[1]) * (p.c[1] - before.c[1]) +
