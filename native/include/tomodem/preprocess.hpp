@@ -196,14 +196,16 @@ void subtract_rings(Volume<float>& gray, const RingProfile& rings);
 // The voxels bright splashes lift, as 1 (splash_mask.cpp says how): the
 // refinement leaves them out of its edge fits. inside (may be null) limits
 // the search to the container; the per-slice thresholds carry the z drift;
-// residual_noise is the noise sd left by a 1.5-voxel Gaussian.
+// residual_noise is the noise sd left by the smoothing, a Gaussian of 1.5
+// scan voxels. scan_voxel_um (<= 0: gray's own voxel) is the scan's voxel
+// where gray is a block mean of it (segment --downsample K).
 struct SplashMaskReport {
     double level = 0;  // smoothed gray (drift removed) that a splash core exceeds
     std::uint64_t splashes = 0, voxels = 0;
 };
 Volume<uint8_t> splash_mask(const Volume<float>& gray, const std::vector<uint8_t>* inside,
                             const std::vector<double>& threshold_per_slice, double residual_noise,
-                            SplashMaskReport& report);
+                            SplashMaskReport& report, double scan_voxel_um = -1);
 
 // Runs the chain above on a gray volume (any scale; spacing from the volume).
 PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& options = {},

@@ -610,9 +610,10 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
     if (opt.measure_rings && rep.levels.bimodal && rep.glass_voxels > 0)
         res.rings = estimate_rings(gray, res.binary, in, rep.levels, rep.threshold_per_slice);
     if (opt.splash_mask && rep.levels.bimodal && rep.glass_voxels > 0) {
+        const double scan = vox / double(std::max(1, opt.block_mean));
         SplashMaskReport sr;
         res.splash_mask = splash_mask(gray, in, rep.threshold_per_slice,
-                                      residual_noise(DenoiseMethod::Gaussian, 1.5 * vox, rep.noise_sigma, s), sr);
+                                      residual_noise(DenoiseMethod::Gaussian, 1.5 * scan, rep.noise_sigma, s), sr, scan);
         rep.splash_mask_level = sr.level;
         rep.splashes_masked = sr.splashes;
         rep.splash_mask_voxels = sr.voxels;

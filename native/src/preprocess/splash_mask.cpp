@@ -40,14 +40,23 @@ double quantile(std::vector<float>& v, double q) {
 
 Volume<uint8_t> splash_mask(const Volume<float>& gray, const std::vector<uint8_t>* inside,
                             const std::vector<double>& threshold_per_slice, double residual_noise,
-                            SplashMaskReport& rep) {
+                            SplashMaskReport& rep, double scan_voxel_um) {
     rep = SplashMaskReport{};
     const Dims d = gray.dims();
     const Spacing s = gray.spacing();
     Volume<uint8_t> mask(d, s, 0);
     if (d.count() == 0 || threshold_per_slice.size() != d.nz) return mask;
     const double vox = std::min({s.x, s.y, s.z});
-    Volume<float> sm = gaussian_filter(gray, 1.5 * vox);
+    // The smoothing (1.5 voxels) and the smallest blob (4 voxels) in scan
+    // voxels, whatever the block mean: on a block-mean image 1.5 and 4 of
+    // its own voxels smoothed and cut the smaller splashes away, and the
+    // refinement fitted their edges (`medium` at 1/2: 46 splashes against
+    // 179 at full scale, now 80; centre RMS 1.604 -> 1.424 um, seed 2 1.501
+    // -> 1.462, `small` 1.353 -> 1.236; the paper's size at 1/4 0.178 ->
+    // 0.102 um; at full scale the same bytes).
+    const double scan = scan_voxel_um > 0 ? std::min(scan_voxel_um, vox) : vox;
+    const double min_blob = std::max(1.0, std::ceil(4.0 * std::pow(scan / vox, 3)));
+    Volume<float> sm = gaussian_filter(gray, 1.5 * scan);
     // The per-slice threshold follows the z drift; values are taken relative
     // to it so one level serves every slice.
     std::vector<double> shift(d.nz, 0.0);
@@ -109,7 +118,7 @@ Volume<uint8_t> splash_mask(const Volume<float>& gray, const std::vector<uint8_t
                         }
             }
             // A few voxels at the level are the fringe's or the noise's, not a blob.
-            if (comp.size() < 4) continue;
+            if (double(comp.size()) < min_blob) continue;
             const double n = double(comp.size());
             cx /= n, cy /= n, cz /= n;
             // Gaussian blob A exp(-r^2 / 2 w^2): at the level its radius is

@@ -93,6 +93,45 @@ TEST(SplashMask, CoversSplashesAndSparesCleanGlass) {
     EXPECT_LT(double(clean_image_masked), 0.001 * double(voxels));
 }
 
+// Detected at 1/2 (segment --downsample 2), the image is a block mean of
+// the scan: a small splash (1.5 scan voxels wide, 40 gray) covers a few of
+// its voxels, and the mask must still find it, smoothing and sizing blobs
+// in scan voxels. Taken in the block-mean image's own voxels (1.5 and 4 of
+// them), as before, it found none of these (and 46 of `medium`'s splashes
+// against 179 at full scale). Measured: 4 of 6 found, 66 % of the scan
+// voxels they lift by 5 gray masked, 1.8 % of the clean ones.
+TEST(SplashMask, FindsSmallSplashesOnABlockMeanImage) {
+    std::size_t lifted = 0, lifted_masked = 0, clean = 0, clean_masked = 0, found = 0, found_own = 0, placed = 0;
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+        const auto truth = touching_lattice(9.5, 0.3, 48, seed);
+        Volume<float> g = render(truth, lattice_options(seed));
+        const auto sp = splashes_on_edges(truth, 1.5, 40);
+        add_splashes(g, sp);
+        const Volume<float> coarse = downsample_mean(g, 2);
+        PreprocessOptions po;
+        po.block_mean = 2;
+        const auto pre = preprocess(coarse, po);
+        found_own += preprocess(coarse).report.splashes_masked;  // in its own voxels
+        ASSERT_EQ(pre.splash_mask.dims(), coarse.dims());
+        found += pre.report.splashes_masked, placed += sp.size();
+        for (std::size_t k = 0; k < g.nz(); ++k)
+            for (std::size_t j = 0; j < g.ny(); ++j)
+                for (std::size_t i = 0; i < g.nx(); ++i) {
+                    const double a = splash_at(sp, i + 0.5, j + 0.5, k + 0.5);
+                    const bool m = pre.splash_mask(i / 2, j / 2, k / 2) != 0;
+                    if (a > 5) ++lifted, lifted_masked += m;
+                    if (a < 0.5) ++clean, clean_masked += m;
+                }
+    }
+    std::printf("block mean 2: %zu splashes found of %zu placed (%zu in the image's own voxels); %zu of %zu scan voxels "
+                "lifted > 5 gray masked, %zu of %zu clean ones\n",
+                found, placed, found_own, lifted_masked, lifted, clean_masked, clean);
+    EXPECT_GE(2 * found, placed);
+    EXPECT_LT(found_own, found);
+    EXPECT_GT(double(lifted_masked), 0.55 * double(lifted));
+    EXPECT_LT(double(clean_masked), 0.03 * double(clean));
+}
+
 struct Rms {
     double centre = 0, radius = 0;
     int found = 0;
