@@ -78,7 +78,13 @@ BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadLis
         const double n = double(c.size[t]);
         Bead b;
         b.centre_um = {(sum[t][0] / n + 0.5) * s.x, (sum[t][1] / n + 0.5) * s.y, (sum[t][2] / n + 0.5) * s.z};
-        b.radius_um = reference_radius_um;
+        // The piece's volume-equivalent radius, at most the reference: a
+        // small bead's piece started at the reference radius (263 against
+        // 211 um) took its coarse fit to 331 um and its full-resolution one
+        // off (`medium` at 1/2: 996 -> 997 found). At least 0.6 of it (a
+        // piece is at least a fifth of a bead: 0.585).
+        const double piece_r = std::cbrt(3.0 * n * s.x * s.y * s.z / (4.0 * std::numbers::pi));
+        b.radius_um = std::clamp(piece_r, 0.6 * reference_radius_um, reference_radius_um);
         b.status = BeadStatus::Auto;
         out.push_back(b);
     }
