@@ -37,6 +37,12 @@ TEST(RecoverMissed, FindsTheBeadTheListLacksAndHoldsTheOthers) {
     EXPECT_NEAR(cand[0].centre_um[0], 4 * 20.0, 4.0);
     EXPECT_NEAR(cand[0].centre_um[1], 4 * 20.0, 4.0);
     EXPECT_NEAR(cand[0].centre_um[2], 4 * 40.0, 4.0);
+    // Its start radius: the piece's volume-equivalent one (the whole bead,
+    // 9 voxels), at most the reference radius given (8.5 voxels).
+    EXPECT_DOUBLE_EQ(cand[0].radius_um, 4 * 8.5);
+    const BeadList cand_big_ref = uncovered_glass_candidates(binary, beads, 4 * 12.0);
+    ASSERT_EQ(cand_big_ref.size(), 1u);
+    EXPECT_NEAR(cand_big_ref[0].radius_um, 4 * 9.0, 0.5 * 4);
 
     int calls = 0;
     auto refine = [&](BeadList& b, const RefineOptions& opt) {
