@@ -126,7 +126,15 @@ Volume<uint8_t> splash_mask(const Volume<float>& gray, const std::vector<uint8_t
             const double A = peak - p50;
             const double rc = std::cbrt(3.0 * n / (4.0 * std::numbers::pi));  // voxels
             const double w = rc / std::sqrt(2.0 * std::max(0.05, std::log(A / t)));
-            const double rm = std::min(3.0 * rc + 2.0, std::max(rc, w * std::sqrt(2.0 * std::log(std::max(A, 2.5) / 2.0))) + 1.0);
+            // Its margins (a scan voxel over the 2-gray radius, at most three
+            // core radii and 2 scan voxels) in scan voxels too: in the
+            // block-mean image's own, 2 to 4 times wider, the balls took
+            // three quarters of some beads' edge shells, which then fell
+            // back to the whole shell (`medium` at 1/2: mask voxels 47,301
+            // -> 35,437, centre RMS 1.425 -> 1.409 um, seed 2 1.462 ->
+            // 1.374, `small` 1.236 -> 1.228).
+            const double sv = scan / vox;  // a scan voxel, in the image's voxels
+            const double rm = std::min(3.0 * rc + 2.0 * sv, std::max(rc, w * std::sqrt(2.0 * std::log(std::max(A, 2.5) / 2.0))) + sv);
             ++rep.splashes;
             const auto lo = [](double c, double r) { return static_cast<std::ptrdiff_t>(std::floor(c - r)); };
             const auto hi = [](double c, double r) { return static_cast<std::ptrdiff_t>(std::ceil(c + r)); };

@@ -99,7 +99,8 @@ TEST(SplashMask, CoversSplashesAndSparesCleanGlass) {
 // in scan voxels. Taken in the block-mean image's own voxels (1.5 and 4 of
 // them), as before, it found none of these (and 46 of `medium`'s splashes
 // against 179 at full scale). Measured: 4 of 6 found, 66 % of the scan
-// voxels they lift by 5 gray masked, 1.8 % of the clean ones.
+// voxels they lift by 5 gray masked, 0.54 % of the clean ones (1.8 % with
+// the balls' margins in the image's own voxels).
 TEST(SplashMask, FindsSmallSplashesOnABlockMeanImage) {
     std::size_t lifted = 0, lifted_masked = 0, clean = 0, clean_masked = 0, found = 0, found_own = 0, placed = 0;
     for (unsigned seed = 1; seed <= 3; ++seed) {
@@ -129,7 +130,7 @@ TEST(SplashMask, FindsSmallSplashesOnABlockMeanImage) {
     EXPECT_GE(2 * found, placed);
     EXPECT_LT(found_own, found);
     EXPECT_GT(double(lifted_masked), 0.55 * double(lifted));
-    EXPECT_LT(double(clean_masked), 0.03 * double(clean));
+    EXPECT_LT(double(clean_masked), 0.01 * double(clean));
 }
 
 struct Rms {
