@@ -35,6 +35,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -101,6 +102,14 @@ struct SphereFitResult {
 // (label = bead id, 0 elsewhere), so the stage image shows what was found.
 SphereFitResult fit_spheres(LabelVolume& labels, const Volume<float>& dist, const SphereFitOptions& options = {},
                             const Progress& progress = {});
+
+// How far two beads interpenetrate (um; negative: the gap between them),
+// the measure drop_overlapping_beads and recover_missed compare with a
+// fraction of the smaller radius.
+inline double overlap_um(const Bead& a, const Bead& b) {
+    return a.radius_um + b.radius_um -
+           std::hypot(a.centre_um[0] - b.centre_um[0], a.centre_um[1] - b.centre_um[1], a.centre_um[2] - b.centre_um[2]);
+}
 
 // Glass beads do not interpenetrate: of two fits overlapping by more than
 // max_overlap x the smaller radius, the flagged one (else the smaller) is a

@@ -501,8 +501,6 @@ std::size_t drop_overlapping_beads(BeadList& beads, double max_overlap) {
         for (std::size_t y = x + 1; y < order.size(); ++y) {
             const Bead& B = beads[order[y]];
             if (B.centre_um[2] - A.centre_um[2] > A.radius_um + rmax) break;
-            const double d = std::hypot(A.centre_um[0] - B.centre_um[0], A.centre_um[1] - B.centre_um[1],
-                                        A.centre_um[2] - B.centre_um[2]);
             const std::size_t a = order[x], b = order[y];
             // The flagged one of the pair goes (a bad cut, a fragment, a fit
             // that failed), else the smaller; a flagged fit at half the
@@ -511,7 +509,7 @@ std::size_t drop_overlapping_beads(BeadList& beads, double max_overlap) {
             const bool fa = A.status == BeadStatus::Flagged, fb = B.status == BeadStatus::Flagged;
             const bool drop_a = fa != fb ? fa : (A.radius_um < B.radius_um || (A.radius_um == B.radius_um && a > b));
             const double limit = (drop_a ? fa : fb) ? max_overlap : 2 * max_overlap;
-            if (A.radius_um + B.radius_um - d <= limit * std::min(A.radius_um, B.radius_um)) continue;
+            if (overlap_um(A, B) <= limit * std::min(A.radius_um, B.radius_um)) continue;
             drop[drop_a ? a : b] = 1;
         }
     }

@@ -115,11 +115,8 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
     // remove the found bead instead (`small` at full scale lost 2 of 299 so).
     BeadList kept(beads.begin(), beads.begin() + static_cast<std::ptrdiff_t>(n0));
     auto overlaps = [&](const Bead& c) {
-        for (const Bead& k : kept) {
-            const double dd = std::hypot(c.centre_um[0] - k.centre_um[0], c.centre_um[1] - k.centre_um[1],
-                                         c.centre_um[2] - k.centre_um[2]);
-            if (c.radius_um + k.radius_um - dd > max_overlap * std::min(c.radius_um, k.radius_um)) return true;
-        }
+        for (const Bead& k : kept)
+            if (overlap_um(c, k) > max_overlap * std::min(c.radius_um, k.radius_um)) return true;
         return false;
     };
     for (std::size_t b = n0; b < beads.size(); ++b) {
