@@ -43,7 +43,7 @@ struct alignas(32) Impulse {
 // spin (rad/s) and the immobilised flag (1 or 0, set at each list rebuild),
 // the last step's total contact impulse (N s) and 1 / m, the position at
 // the last list rebuild and 1 / I.
-struct alignas(32) BeadState {
+struct alignas(64) BeadState {
     V3 x{0, 0, 0};
     double r = 0.0;
     V3 v{0, 0, 0};

@@ -8,16 +8,19 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <thread>
 #include <unordered_set>
 
 #include "dem/bead_kernel.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/contact_slots.hpp"
 #include "dem/pair_kernel.hpp"
+#include "dem/share_balance.hpp"
 #include "dem/thread_tuner.hpp"
 #include "dem/wall_kernel.hpp"
 #include "dem/walls.hpp"
@@ -27,6 +30,23 @@
 namespace tomodem {
 
 using namespace dem;
+
+namespace {
+
+// Asks for the cache line at p in exclusive state: a line another core has
+// read must be taken back before this core writes it. (__builtin_prefetch's
+// write hint is a plain read prefetch unless the whole build targets
+// PRFCHW; PREFETCHW is in every x86-64 CPU that matters here, and a NOP
+// where it is not.)
+inline void prefetch_for_write(const void* p) {
+#if defined(__x86_64__)
+    asm volatile("prefetchw %0" : : "m"(*static_cast<const char*>(p)));
+#else
+    __builtin_prefetch(p, 1);
+#endif
+}
+
+}  // namespace
 
 double tangential_restitution(const Material& m) {
     return m.tangential_restitution > 0.0 ? m.tangential_restitution : m.restitution;
@@ -177,6 +197,7 @@ public:
         vector_kernel_ = opt.vector_kernel && dem::pair_kernel_available();
         thread_cand_.resize(static_cast<std::size_t>(std::max(1, threads_)));
         thread_acc_.resize(thread_cand_.size());
+        summed_ = std::vector<StepFlag>(thread_cand_.size());
         tuner_ = dem::ThreadTuner(threads_ > 1 && opt.tune_threads);
     }
 
@@ -245,8 +266,26 @@ private:
     struct Share {
         int bead = 0, pair = 0, wall = 0, free = 0;  // first bead, pair, wall contact and free_ entry
         int touched_hi = -1;                         // last bead the share's pairs reach (as i or j)
+        // The share's first beads, up to the last one whose first pair lies
+        // in an earlier share, are gathered after the barrier; from
+        // gathered_end on, a bead's sum is the thread's own (pairs, then wall
+        // contacts, summed in A as the one-thread path does). Their wall
+        // contacts and free_ entries start at wall_summed and free_summed.
+        int gathered_end = 0, wall_summed = 0, free_summed = 0;
     };
     std::vector<Share> shares_;  // nt + 1 entries; empty: to be computed after a rebuild
+    dem::ShareBalancer balancer_;  // the shares' sizes, from the threads' measured work
+    // Per thread, the last team step whose pairs and wall contacts it has
+    // summed (its own cache line: polled by the later threads).
+    struct alignas(64) StepFlag {
+        std::atomic<std::int64_t> step{-1};
+    };
+    std::vector<StepFlag> summed_;
+    std::int64_t team_step_ = 0;
+    // Per share, the beads of later shares its pairs read: their state was
+    // written on another core last step and is prefetched (each cache line
+    // fetched from the other core costs about as much as a dozen contacts).
+    std::vector<std::vector<int>> remote_beads_;
     // Per bead, the share holding its first pair (-1: none). A bead whose
     // first pair lies in an earlier share than its own continues that
     // share's sum with the later terms, which their threads keep in
@@ -445,9 +484,13 @@ void Engine::compute_shares(int nt) {
     auto work_before = [&](int i) { return static_cast<long>(first_pair[i]) + first_wall[i] + i; };
     const long total = work_before(n);
     shares_.assign(nt + 1, Share{});
+    balancer_.rebalance();
+    const std::vector<double>& fraction = balancer_.fractions(nt);
+    double upto = 0.0;  // the fraction of the work before share t
     int i = 0;
     for (int t = 0; t <= nt; ++t) {
-        const long want = total * t / nt;
+        const long want = t == nt ? total : static_cast<long>(upto * static_cast<double>(total));
+        if (t < nt) upto += fraction[t];
         while (i < n && work_before(i) < want) ++i;
         Share& sh = shares_[t];
         sh.bead = t == nt ? n : i;
@@ -456,16 +499,36 @@ void Engine::compute_shares(int nt) {
     }
     first_share_.assign(n, -1);
     pair_store_.assign(np, 0);
+    remote_beads_.resize(static_cast<std::size_t>(nt));
+    std::vector<int> listed(n, -1);
     for (int t = 0; t < nt; ++t) {
         Share& sh = shares_[t];
-        sh.touched_hi = shares_[t + 1].bead - 1;
+        const int end = shares_[t + 1].bead;
+        sh.touched_hi = end - 1;
+        std::vector<int>& remote = remote_beads_[t];
+        remote.clear();
         for (int k = sh.pair; k < shares_[t + 1].pair; ++k) {
             const PairSlot& p = pairs_[k];
             sh.touched_hi = std::max(sh.touched_hi, p.j);
             if (first_share_[p.i] < 0) first_share_[p.i] = t;
             if (first_share_[p.j] < 0) first_share_[p.j] = t;
             pair_store_[k] = first_share_[p.i] < t || first_share_[p.j] < t;
+            if (p.j >= end && listed[p.j] != t) listed[p.j] = t, remote.push_back(p.j);
         }
+    }
+    for (int t = 0; t < nt; ++t) {
+        Share& sh = shares_[t];
+        const Share& next = shares_[t + 1];
+        sh.gathered_end = sh.bead;
+        for (int i = sh.bead; i < next.bead; ++i) {
+            if (first_share_[i] >= 0 && first_share_[i] < t) sh.gathered_end = i + 1;
+        }
+        sh.wall_summed = static_cast<int>(
+            std::lower_bound(wall_pairs_.begin() + sh.wall, wall_pairs_.begin() + next.wall, sh.gathered_end,
+                             [](const WallSlot& w, int i) { return w.i < i; }) -
+            wall_pairs_.begin());
+        sh.free_summed = static_cast<int>(std::lower_bound(free_.begin() + sh.free, free_.begin() + next.free, sh.gathered_end) -
+                                          free_.begin());
     }
 }
 
@@ -771,9 +834,12 @@ void Engine::step() {
         const dem::WallKernelState wst = wall_kernel_state();
         const dem::StepExtremes ext0{max_a2, max_v2, max_d2, min_h};  // each thread's fold starts here
         if (static_cast<int>(shares_.size()) != threads_ + 1) compute_shares(threads_);
+        using Clock = std::chrono::steady_clock;
+        const std::int64_t seq = team_step_++;
 #pragma omp parallel num_threads(threads_)
         {
             const int nt = omp_get_num_threads(), t = omp_get_thread_num();
+            const Clock::time_point a_start = Clock::now();
             if (static_cast<int>(shares_.size()) != nt + 1) {  // a smaller team than asked for
 #pragma omp barrier
 #pragma omp single
@@ -782,26 +848,73 @@ void Engine::step() {
             const Share &sh = shares_[t], &sh_next = shares_[t + 1];
             std::vector<int>& cand = thread_cand_[t];
             double my_max = 0.0;
+            for (int j : remote_beads_[t]) {  // the pair kernel reads x, v, w and jtot: the record's first 128 bytes
+                const char* const a = reinterpret_cast<const char*>(&state_[j]);
+                __builtin_prefetch(a), __builtin_prefetch(a + 64), __builtin_prefetch(a + 127);
+            }
             // Each thread sums its share of the pairs into its own per-bead
             // sums, as the one-thread path does, and keeps the impulses of the
             // pairs pair_store_ marks: a bead whose first pair lies in an
             // earlier share continues that share's sum with them, in pair order.
             std::vector<BeadSum>& mine = thread_acc_[t];
             mine.resize(n);
+            for (int j : remote_beads_[t]) {  // read by the later share's gather last step: owned again before the fill
+                prefetch_for_write(&mine[j].J), prefetch_for_write(&mine[j].T);
+            }
             if (sh.touched_hi >= sh.bead) std::fill(mine.begin() + sh.bead, mine.begin() + sh.touched_hi + 1, BeadSum{});
             pair_range(sh.pair, sh_next.pair, cand, my_max, st, mine.data(), pair_store_.data());
-            // The share's own beads' wall contacts: only this thread reads them.
-            wall_range(sh.wall, sh_next.wall, my_max, wst, nullptr);
+            // The share's own beads' wall contacts: kept for the gathered
+            // beads, added to the sums of the others (after all their pairs,
+            // as on one thread).
+            wall_range(sh.wall, sh.wall_summed, my_max, wst, nullptr);
+            wall_range(sh.wall_summed, sh_next.wall, my_max, wst, mine.data());
 #pragma omp critical(tomodem_dem_max_overlap)
             max_ov = std::max(max_ov, my_max);
-#pragma omp barrier
-            // Gather per bead in its fixed contact order, into this thread's
-            // sums (a bead reads and writes only its own entries), then
-            // integrate the share's free beads. No barrier of its own: the
-            // region's end is one (two waits per step, not three).
-            const int f0 = sh.free, f1 = sh_next.free;
+            summed_[t].step.store(seq, std::memory_order_release);
+            const Clock::time_point summed_at = Clock::now();
+            // No barrier: a thread's beads depend on the earlier threads'
+            // sums only where they are gathered, and no earlier thread reads
+            // the others (its pairs reach only the gathered beads of the later
+            // shares). So the beads whose sums are this thread's own are
+            // integrated at once, while the earlier threads finish their pairs
+            // (a bead's integration depends on nothing but its own sum, so the
+            // order changes no bit); then the thread waits for those threads
+            // and gathers. Thread 0 never waits; the region's end is the one
+            // barrier of the step.
+            const int f0 = sh.free, fg = sh.free_summed, f1 = sh_next.free;
             BeadSum* const total = mine.data();
-            for (int f = f0; f < f1; ++f) {
+            dem::StepExtremes ext = ext0;
+            auto integrate_range = [&](int fa, int fb) {
+                int f = fa;
+                if (vector_kernel_) f += dem::integrate_beads4(bs, free_.data() + fa, fb - fa, state_.data(), total, disp2_.data(), ext);
+                for (; f < fb; ++f) {
+                    const int i = free_[f];
+                    integrate(i, total[i].J, total[i].P, total[i].T, ext.a2, ext.v2, ext.d2, ext.min_h);
+                }
+            };
+            integrate_range(fg, f1);
+            // What the shares balance: thread 0's pairs against the later
+            // threads' pairs and first integrations, the work before they
+            // wait for thread 0 (thread 0 integrates its beads while they
+            // gather theirs; the step takes about that work plus the gather).
+            balancer_.record(t, std::chrono::duration<double>((t == 0 ? summed_at : Clock::now()) - a_start).count());
+            if (f0 < fg) {
+                for (int u = 0; u < t; ++u) {
+                    for (int spin = 0; summed_[u].step.load(std::memory_order_acquire) != seq; ++spin) {
+                        if (spin < 4096) __builtin_ia32_pause();
+                        else std::this_thread::yield();  // the thread waited for has lost its core
+                    }
+                }
+                for (int f = f0; f < fg; ++f) {
+                    const int i = free_[f], t_first = first_share_[i];
+                    if (t_first >= 0 && t_first < t) __builtin_prefetch(&thread_acc_[t_first][i]), __builtin_prefetch(&thread_acc_[t_first][i].T);
+                    const char* const a = reinterpret_cast<const char*>(&state_[i]);  // read by another core's pairs
+                    prefetch_for_write(a), prefetch_for_write(a + 64), prefetch_for_write(a + 127);
+                }
+            }
+            // Gather per bead in its fixed contact order, into this thread's
+            // sums (a bead reads and writes only its own entries).
+            for (int f = f0; f < fg; ++f) {
                 const int i = free_[f];
                 const int t_first = first_share_[i];
                 // A bead without pairs, or with all of them in this share, has its sum here.
@@ -830,13 +943,7 @@ void Engine::step() {
                 }
                 total[i].J = J, total[i].P = P, total[i].T = T;
             }
-            dem::StepExtremes ext = ext0;
-            int f = f0;
-            if (vector_kernel_) f += dem::integrate_beads4(bs, free_.data() + f0, f1 - f0, state_.data(), total, disp2_.data(), ext);
-            for (; f < f1; ++f) {
-                const int i = free_[f];
-                integrate(i, total[i].J, total[i].P, total[i].T, ext.a2, ext.v2, ext.d2, ext.min_h);
-            }
+            integrate_range(f0, fg);
             // Maxima and minimum are exact whatever the order they are folded in.
 #pragma omp critical(tomodem_dem_extremes)
             {

@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "dem/pair_kernel.hpp"
+#include "dem/share_balance.hpp"
 #include "dem/thread_tuner.hpp"
 #include "dem_test_util.hpp"
 
@@ -190,6 +191,40 @@ TEST(ThreadTuner, TunedRunGivesTheBitsOfTheTeamRun) {
     expect_same_bits(a, b);
     EXPECT_EQ(b.team_steps, b.steps);
     EXPECT_GT(a.team_steps, 0);
+}
+
+// The balancer (dem/share_balance.hpp) moves work from the thread that takes
+// longer per unit of work to the other, by half the step that would equalise
+// them; it keeps the split while the threads take equally long, and one
+// sample stretched by a lost core does not move it.
+TEST(ShareBalancer, MovesWorkTowardsEqualTimesAndIgnoresOneOutlier) {
+    dem::ShareBalancer b;
+    EXPECT_EQ(b.fractions(2), (std::vector<double>{0.5, 0.5}));
+    b.rebalance();  // no samples yet: unchanged
+    EXPECT_EQ(b.fractions(2), (std::vector<double>{0.5, 0.5}));
+    for (int s = 0; s < 64; ++s) b.record(0, 30e-6), b.record(1, 30e-6);
+    b.record(1, 4e-3);  // one step that lost its core for a scheduler tick
+    b.rebalance();
+    EXPECT_NEAR(b.fractions(2)[0], 0.5, 1e-12);
+    // Thread 1 twice as slow per unit: equal times want 2/3 of the work on
+    // thread 0; half-way there is 7/12.
+    for (int s = 0; s < 32; ++s) b.record(0, 20e-6), b.record(1, 40e-6);
+    b.rebalance();
+    EXPECT_NEAR(b.fractions(2)[0], 7.0 / 12.0, 1e-12);
+    EXPECT_NEAR(b.fractions(2)[0] + b.fractions(2)[1], 1.0, 1e-12);
+    // Too few steps since the last split: kept.
+    for (int s = 0; s < 5; ++s) b.record(0, 10e-6), b.record(1, 90e-6);
+    b.rebalance();
+    EXPECT_NEAR(b.fractions(2)[0], 7.0 / 12.0, 1e-12);
+    // However lopsided the times, no share is emptied.
+    for (int k = 0; k < 20; ++k) {
+        for (int s = 0; s < 32; ++s) b.record(0, 1e-6), b.record(1, 1e-3);
+        b.rebalance();
+    }
+    EXPECT_LE(b.fractions(2)[0], 0.875 + 1e-12);
+    EXPECT_GE(b.fractions(2)[1], 0.125 - 1e-12);
+    // A new team size starts even again.
+    EXPECT_EQ(b.fractions(3), (std::vector<double>{1.0 / 3, 1.0 / 3, 1.0 / 3}));
 }
 
 }  // namespace
