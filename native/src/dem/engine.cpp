@@ -251,7 +251,7 @@ private:
     std::vector<Impulse> pair_out_, wall_out_;
     std::vector<BeadSum> acc_;  // per-bead sums of the one-thread path
     // Rebuild buffers, kept to avoid allocating.
-    std::vector<int> live_, cell_head_, cell_next_;
+    std::vector<int> live_, cell_start_, cell_beads_, cell_of_live_;
     std::vector<PairSlot> new_pairs_;
     std::vector<WallSlot> new_walls_;
     std::vector<int> free_;     // free beads present, in index order
@@ -348,13 +348,21 @@ void Engine::rebuild() {
         auto cell_of = [&](int i, int d) {
             return std::min(dim[d] - 1, static_cast<long>((state_[i].x[d] - lo[d]) / cs));
         };
-        std::vector<int>&head = cell_head_, &next = cell_next_;
-        head.assign(ncell, -1), next.assign(n, -1);
-        // Insert in reverse so each cell lists beads in increasing index.
-        for (auto it = live.rbegin(); it != live.rend(); ++it) {
-            const int i = *it;
-            const long c = (cell_of(i, 2) * dim[1] + cell_of(i, 1)) * dim[0] + cell_of(i, 0);
-            next[i] = head[c], head[c] = i;
+        // Each cell's beads in increasing index, side by side (a counting
+        // sort of the live beads, which come in increasing index): a bead's
+        // search walks a cell down from its last bead and stops at its own
+        // index, so it visits only its partners-to-be, not the whole cell.
+        std::vector<int>&start = cell_start_, &beads = cell_beads_, &cell = cell_of_live_;
+        start.assign(ncell + 1, 0), cell.resize(live.size()), beads.resize(live.size());
+        for (std::size_t a = 0; a < live.size(); ++a) {
+            const int i = live[a];
+            cell[a] = static_cast<int>((cell_of(i, 2) * dim[1] + cell_of(i, 1)) * dim[0] + cell_of(i, 0));
+            ++start[cell[a] + 1];
+        }
+        for (long c = 0; c < ncell; ++c) start[c + 1] += start[c];
+        {
+            std::vector<int> fill(start.begin(), start.end() - 1);
+            for (std::size_t a = 0; a < live.size(); ++a) beads[fill[cell[a]]++] = live[a];
         }
         // The pairs of beads live[a0 .. a1) in (i, j) order, appended to out.
         auto search = [&](std::size_t a0, std::size_t a1, std::vector<PairSlot>& out) {
@@ -367,8 +375,10 @@ void Engine::rebuild() {
                         for (long di = -1; di <= 1; ++di) {
                             const long ca = ci + di, cb = cj + dj, cc = ck + dk;
                             if (ca < 0 || cb < 0 || cc < 0 || ca >= dim[0] || cb >= dim[1] || cc >= dim[2]) continue;
-                            for (int j = head[(cc * dim[1] + cb) * dim[0] + ca]; j >= 0; j = next[j]) {
-                                if (j <= i || (fixed_[i] && fixed_[j])) continue;
+                            const long c = (cc * dim[1] + cb) * dim[0] + ca;
+                            for (int b = start[c + 1] - 1; b >= start[c] && beads[b] > i; --b) {
+                                const int j = beads[b];
+                                if (fixed_[i] && fixed_[j]) continue;
                                 const V3 d = state_[i].x - state_[j].x;
                                 const double reach = state_[i].r + state_[j].r + skin_;
                                 if (dot(d, d) < reach * reach) {
