@@ -858,10 +858,6 @@ void Engine::step() {
             const Share &sh = shares_[t], &sh_next = shares_[t + 1];
             std::vector<int>& cand = thread_cand_[t];
             double my_max = 0.0;
-            for (int j : remote_beads_[t]) {  // the pair kernel reads x, v, w and jtot: the record's first 128 bytes
-                const char* const a = reinterpret_cast<const char*>(&state_[j]);
-                __builtin_prefetch(a), __builtin_prefetch(a + 64), __builtin_prefetch(a + 127);
-            }
             // Each thread sums its share of the pairs into its own per-bead
             // sums, as the one-thread path does, and keeps the impulses of the
             // pairs pair_store_ marks: a bead whose first pair lies in an
@@ -872,7 +868,21 @@ void Engine::step() {
                 prefetch_for_write(&mine[j].J), prefetch_for_write(&mine[j].T);
             }
             if (sh.touched_hi >= sh.bead) std::fill(mine.begin() + sh.bead, mine.begin() + sh.touched_hi + 1, BeadSum{});
-            pair_range(sh.pair, sh_next.pair, cand, my_max, st, mine.data(), pair_store_.data());
+            // The later shares' beads this share's pairs read (its last pairs)
+            // are asked for 40 % of the way through: early enough to arrive,
+            // late enough that their own thread, which takes those beads'
+            // pairs first, is done with them: asked for at the start, they
+            // cost that thread its own reads of them (its first fifth of
+            // pairs ran a third slower per pair than the rest; a line
+            // written on one core and read on another every step seems to
+            // move rather than be shared). S4_5 on the team: 1.70 -> 1.63 s.
+            const int mid = sh.pair + 2 * (sh_next.pair - sh.pair) / 5;
+            pair_range(sh.pair, mid, cand, my_max, st, mine.data(), pair_store_.data());
+            for (int j : remote_beads_[t]) {  // the pair kernel reads x, v, w and jtot: the record's first 128 bytes
+                const char* const a = reinterpret_cast<const char*>(&state_[j]);
+                __builtin_prefetch(a), __builtin_prefetch(a + 64), __builtin_prefetch(a + 127);
+            }
+            pair_range(mid, sh_next.pair, cand, my_max, st, mine.data(), pair_store_.data());
             // The share's own beads' wall contacts: kept for the gathered
             // beads, added to the sums of the others (after all their pairs,
             // as on one thread).
