@@ -265,7 +265,7 @@ private:
     // handed between cores every step costs a cache-line transfer each way).
     struct Share {
         int bead = 0, pair = 0, wall = 0, free = 0;  // first bead, pair, wall contact and free_ entry
-        int touched_hi = -1;                         // last bead the share's pairs reach (as i or j)
+        int first_remote_pair = 0;                   // the first of its pairs whose j lies in a later share
         // The share's first beads, up to the last one whose first pair lies
         // in an earlier share, are gathered after the barrier; from
         // gathered_end on, a bead's sum is the thread's own (pairs, then wall
@@ -514,12 +514,12 @@ void Engine::compute_shares(int nt) {
     for (int t = 0; t < nt; ++t) {
         Share& sh = shares_[t];
         const int end = shares_[t + 1].bead;
-        sh.touched_hi = end - 1;
+        sh.first_remote_pair = shares_[t + 1].pair;
         std::vector<int>& remote = remote_beads_[t];
         remote.clear();
         for (int k = sh.pair; k < shares_[t + 1].pair; ++k) {
             const PairSlot& p = pairs_[k];
-            sh.touched_hi = std::max(sh.touched_hi, p.j);
+            if (p.j >= end) sh.first_remote_pair = std::min(sh.first_remote_pair, k);
             if (first_share_[p.i] < 0) first_share_[p.i] = t;
             if (first_share_[p.j] < 0) first_share_[p.j] = t;
             pair_store_[k] = first_share_[p.i] < t || first_share_[p.j] < t;
@@ -864,10 +864,11 @@ void Engine::step() {
             // earlier share continues that share's sum with them, in pair order.
             std::vector<BeadSum>& mine = thread_acc_[t];
             mine.resize(n);
-            for (int j : remote_beads_[t]) {  // read by the later share's gather last step: owned again before the fill
-                prefetch_for_write(&mine[j].J), prefetch_for_write(&mine[j].T);
-            }
-            if (sh.touched_hi >= sh.bead) std::fill(mine.begin() + sh.bead, mine.begin() + sh.touched_hi + 1, BeadSum{});
+            // The sums of the later shares' beads were read by their thread's
+            // gather last step: asked back for now, zeroed just before the
+            // first pair that adds to one.
+            for (int j : remote_beads_[t]) prefetch_for_write(&mine[j].J), prefetch_for_write(&mine[j].T);
+            std::fill(mine.begin() + sh.bead, mine.begin() + sh_next.bead, BeadSum{});
             // The later shares' beads this share's pairs read (its last pairs)
             // are asked for 40 % of the way through: early enough to arrive,
             // late enough that their own thread, which takes those beads'
@@ -876,11 +877,12 @@ void Engine::step() {
             // pairs ran a third slower per pair than the rest; a line
             // written on one core and read on another every step seems to
             // move rather than be shared). S4_5 on the team: 1.70 -> 1.63 s.
-            const int mid = sh.pair + 2 * (sh_next.pair - sh.pair) / 5;
+            const int mid = std::min(sh.first_remote_pair, sh.pair + 2 * (sh_next.pair - sh.pair) / 5);
             pair_range(sh.pair, mid, cand, my_max, st, mine.data(), pair_store_.data());
             for (int j : remote_beads_[t]) {  // the pair kernel reads x, v, w and jtot: the record's first 128 bytes
                 const char* const a = reinterpret_cast<const char*>(&state_[j]);
                 __builtin_prefetch(a), __builtin_prefetch(a + 64), __builtin_prefetch(a + 127);
+                mine[j] = BeadSum{};
             }
             pair_range(mid, sh_next.pair, cand, my_max, st, mine.data(), pair_store_.data());
             // The share's own beads' wall contacts: kept for the gathered
