@@ -286,6 +286,10 @@ private:
     // written on another core last step and is prefetched (each cache line
     // fetched from the other core costs about as much as a dozen contacts).
     std::vector<std::vector<int>> remote_beads_;
+    // Per share, the free beads before gathered_end: those whose sums are
+    // the thread's own (finished before the wait) and those that continue an
+    // earlier share's sum (after it), each in index order.
+    std::vector<std::vector<int>> prefix_own_, prefix_continued_;
     // Per bead, the share holding its first pair (-1: none). A bead whose
     // first pair lies in an earlier share than its own continues that
     // share's sum with the later terms, which their threads keep in
@@ -539,6 +543,14 @@ void Engine::compute_shares(int nt) {
             wall_pairs_.begin());
         sh.free_summed = static_cast<int>(std::lower_bound(free_.begin() + sh.free, free_.begin() + next.free, sh.gathered_end) -
                                           free_.begin());
+    }
+    prefix_own_.resize(static_cast<std::size_t>(nt)), prefix_continued_.resize(static_cast<std::size_t>(nt));
+    for (int t = 0; t < nt; ++t) {
+        prefix_own_[t].clear(), prefix_continued_[t].clear();
+        for (int f = shares_[t].free; f < shares_[t].free_summed; ++f) {
+            const int i = free_[f];
+            (first_share_[i] >= 0 && first_share_[i] < t ? prefix_continued_[t] : prefix_own_[t]).push_back(i);
+        }
     }
 }
 
@@ -903,69 +915,75 @@ void Engine::step() {
             // order changes no bit); then the thread waits for those threads
             // and gathers. Thread 0 never waits; the region's end is the one
             // barrier of the step.
-            const int f0 = sh.free, fg = sh.free_summed, f1 = sh_next.free;
+            const int fg = sh.free_summed, f1 = sh_next.free;
+            const std::vector<int>&own = prefix_own_[t], &continued = prefix_continued_[t];
             BeadSum* const total = mine.data();
             dem::StepExtremes ext = ext0;
-            auto integrate_range = [&](int fa, int fb) {
-                int f = fa;
-                if (vector_kernel_) f += dem::integrate_beads4(bs, free_.data() + fa, fb - fa, state_.data(), total, disp2_.data(), ext);
-                for (; f < fb; ++f) {
-                    const int i = free_[f];
+            auto integrate_list = [&](const int* beads, int count) {
+                int f = 0;
+                if (vector_kernel_) f += dem::integrate_beads4(bs, beads, count, state_.data(), total, disp2_.data(), ext);
+                for (; f < count; ++f) {
+                    const int i = beads[f];
                     integrate(i, total[i].J, total[i].P, total[i].T, ext.a2, ext.v2, ext.d2, ext.min_h);
                 }
             };
-            integrate_range(fg, f1);
+            // A bead's total in its fixed contact order, into this thread's
+            // sums (a bead reads and writes only its own entries): the first
+            // share's sum of its pairs, the later shares' terms, its walls.
+            auto gather = [&](const std::vector<int>& beads) {
+                for (const int i : beads) {
+                    const int t_first = first_share_[i];
+                    // A bead without pairs, or with all of them in this share, has its sum here.
+                    const BeadSum& sum = thread_acc_[t_first < 0 ? t : t_first][i];
+                    V3 J = sum.J, P = sum.P, T = sum.T;
+                    if (t_first >= 0 && t_first < t) {  // contacts in pair order: the first share's sum, then the later shares' terms
+                        auto pair_of = [](int code) { return code >= 0 ? code : -code - 1; };
+                        const int a0 = adj_start_[i], a1 = adj_start_[i + 1];
+                        const int share_end = shares_[t_first + 1].pair;
+                        for (int a = a0; a < a1; ++a) {
+                            const int code = adj_[a], k = pair_of(code);
+                            if (k < share_end) continue;  // in the first share's sum
+                            const Impulse& o = pair_out_[k];
+                            if (o.overlap_rel == -1.0) continue;  // not touching this step
+                            if (code >= 0) {
+                                J = J + o.J, P = P + o.P, T = T + o.Ti;
+                            } else {
+                                J = J - o.J, P = P - o.P, T = T + o.Tj;
+                            }
+                        }
+                    }
+                    for (int a = wadj_start_[i]; a < wadj_start_[i + 1]; ++a) {
+                        const Impulse& o = wall_out_[wadj_[a]];
+                        if (o.overlap_rel == -1.0) continue;
+                        J = J + o.J, P = P + o.P, T = T + o.Ti;
+                    }
+                    total[i].J = J, total[i].P = P, total[i].T = T;
+                }
+            };
+            integrate_list(free_.data() + fg, f1 - fg);
+            gather(own);
+            integrate_list(own.data(), static_cast<int>(own.size()));
             // What the shares balance: thread 0's pairs against the later
             // threads' pairs and first integrations, the work before they
             // wait for thread 0 (thread 0 integrates its beads while they
             // gather theirs; the step takes about that work plus the gather).
             balancer_.record(t, std::chrono::duration<double>((t == 0 ? summed_at : Clock::now()) - a_start).count());
-            if (f0 < fg) {
+            if (!continued.empty()) {
                 for (int u = 0; u < t; ++u) {
                     for (int spin = 0; summed_[u].step.load(std::memory_order_acquire) != seq; ++spin) {
                         if (spin < 4096) __builtin_ia32_pause();
                         else std::this_thread::yield();  // the thread waited for has lost its core
                     }
                 }
-                for (int f = f0; f < fg; ++f) {
-                    const int i = free_[f], t_first = first_share_[i];
-                    if (t_first >= 0 && t_first < t) __builtin_prefetch(&thread_acc_[t_first][i]), __builtin_prefetch(&thread_acc_[t_first][i].T);
+                for (const int i : continued) {
+                    const BeadSum& sum = thread_acc_[first_share_[i]][i];
+                    __builtin_prefetch(&sum.J), __builtin_prefetch(&sum.T);
                     const char* const a = reinterpret_cast<const char*>(&state_[i]);  // read by another core's pairs
                     prefetch_for_write(a), prefetch_for_write(a + 64), prefetch_for_write(a + 127);
                 }
+                gather(continued);
+                integrate_list(continued.data(), static_cast<int>(continued.size()));
             }
-            // Gather per bead in its fixed contact order, into this thread's
-            // sums (a bead reads and writes only its own entries).
-            for (int f = f0; f < fg; ++f) {
-                const int i = free_[f];
-                const int t_first = first_share_[i];
-                // A bead without pairs, or with all of them in this share, has its sum here.
-                const BeadSum& sum = thread_acc_[t_first < 0 ? t : t_first][i];
-                V3 J = sum.J, P = sum.P, T = sum.T;
-                if (t_first >= 0 && t_first < t) {  // contacts in pair order: the first share's sum, then the later shares' terms
-                    auto pair_of = [](int code) { return code >= 0 ? code : -code - 1; };
-                    const int a0 = adj_start_[i], a1 = adj_start_[i + 1];
-                    const int share_end = shares_[t_first + 1].pair;
-                    for (int a = a0; a < a1; ++a) {
-                        const int code = adj_[a], k = pair_of(code);
-                        if (k < share_end) continue;  // in the first share's sum
-                        const Impulse& o = pair_out_[k];
-                        if (o.overlap_rel == -1.0) continue;  // not touching this step
-                        if (code >= 0) {
-                            J = J + o.J, P = P + o.P, T = T + o.Ti;
-                        } else {
-                            J = J - o.J, P = P - o.P, T = T + o.Tj;
-                        }
-                    }
-                }
-                for (int a = wadj_start_[i]; a < wadj_start_[i + 1]; ++a) {
-                    const Impulse& o = wall_out_[wadj_[a]];
-                    if (o.overlap_rel == -1.0) continue;
-                    J = J + o.J, P = P + o.P, T = T + o.Ti;
-                }
-                total[i].J = J, total[i].P = P, total[i].T = T;
-            }
-            integrate_range(f0, fg);
             // Maxima and minimum are exact whatever the order they are folded in.
 #pragma omp critical(tomodem_dem_extremes)
             {
