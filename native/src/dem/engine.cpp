@@ -46,6 +46,14 @@ inline void prefetch_for_write(const void* p) {
 #endif
 }
 
+// One turn of a spin-wait: tells the core it waits (PAUSE), so that it
+// spins slower and leaves its pipeline to a sibling thread.
+inline void spin_pause() {
+#if defined(__x86_64__)
+    __builtin_ia32_pause();
+#endif
+}
+
 }  // namespace
 
 double tangential_restitution(const Material& m) {
@@ -971,7 +979,7 @@ void Engine::step() {
             if (!continued.empty()) {
                 for (int u = 0; u < t; ++u) {
                     for (int spin = 0; summed_[u].step.load(std::memory_order_acquire) != seq; ++spin) {
-                        if (spin < 4096) __builtin_ia32_pause();
+                        if (spin < 4096) spin_pause();
                         else std::this_thread::yield();  // the thread waited for has lost its core
                     }
                 }
