@@ -5,6 +5,8 @@
 // 4 x 4 transpose instead of twelve scalar loads and inserts.
 #pragma once
 
+#include <cstddef>
+
 #include "dem/walls.hpp"
 
 namespace tomodem::dem {
@@ -42,7 +44,9 @@ struct alignas(32) Impulse {
 // read beside it: position and radius (m), velocity (m/s) and 1 / (m dt),
 // spin (rad/s) and the immobilised flag (1 or 0, set at each list rebuild),
 // the last step's total contact impulse (N s) and 1 / m, the position at
-// the last list rebuild and 1 / I.
+// the last list rebuild and 1 / I. Aligned to a cache line, so that what
+// another bead's contact reads (x through inv_m) is exactly two lines: the
+// thread team prefetches those two for the beads that cross between cores.
 struct alignas(64) BeadState {
     V3 x{0, 0, 0};
     double r = 0.0;
@@ -55,6 +59,7 @@ struct alignas(64) BeadState {
     V3 x0{0, 0, 0};
     double inv_I = 0.0;
 };
+static_assert(alignof(BeadState) == 64 && offsetof(BeadState, x0) == 128, "a contact's reads: two whole lines");
 
 // A bead's summed contact impulses over the step (the one-thread path adds
 // each contact into its two beads as it is computed). Fourth fields: scratch.

@@ -275,10 +275,11 @@ private:
         int bead = 0, pair = 0, wall = 0, free = 0;  // first bead, pair, wall contact and free_ entry
         int first_remote_pair = 0;                   // the first of its pairs whose j lies in a later share
         // The share's first beads, up to the last one whose first pair lies
-        // in an earlier share, are gathered after the barrier; from
-        // gathered_end on, a bead's sum is the thread's own (pairs, then wall
-        // contacts, summed in A as the one-thread path does). Their wall
-        // contacts and free_ entries start at wall_summed and free_summed.
+        // in an earlier share, have their wall contacts kept and their
+        // totals gathered (prefix_own_, prefix_continued_); from gathered_end
+        // on, a bead's sum is the thread's own (pairs, then wall contacts,
+        // summed as the one-thread path does). Those beads' wall contacts and
+        // free_ entries start at wall_summed and free_summed.
         int gathered_end = 0, wall_summed = 0, free_summed = 0;
     };
     std::vector<Share> shares_;  // nt + 1 entries; empty: to be computed after a rebuild
@@ -899,9 +900,9 @@ void Engine::step() {
             // move rather than be shared). S4_5 on the team: 1.70 -> 1.63 s.
             const int mid = std::min(sh.first_remote_pair, sh.pair + 2 * (sh_next.pair - sh.pair) / 5);
             pair_range(sh.pair, mid, cand, my_max, st, mine.data(), pair_store_.data());
-            for (int j : remote_beads_[t]) {  // the pair kernel reads x, v, w and jtot: the record's first 128 bytes
+            for (int j : remote_beads_[t]) {  // the pair kernel reads x, v, w and jtot: the record's first two lines
                 const char* const a = reinterpret_cast<const char*>(&state_[j]);
-                __builtin_prefetch(a), __builtin_prefetch(a + 64), __builtin_prefetch(a + 127);
+                __builtin_prefetch(a), __builtin_prefetch(a + 64);
                 mine[j] = BeadSum{};
             }
             pair_range(mid, sh_next.pair, cand, my_max, st, mine.data(), pair_store_.data());
@@ -986,8 +987,8 @@ void Engine::step() {
                 for (const int i : continued) {
                     const BeadSum& sum = thread_acc_[first_share_[i]][i];
                     __builtin_prefetch(&sum.J), __builtin_prefetch(&sum.T);
-                    const char* const a = reinterpret_cast<const char*>(&state_[i]);  // read by another core's pairs
-                    prefetch_for_write(a), prefetch_for_write(a + 64), prefetch_for_write(a + 127);
+                    const char* const a = reinterpret_cast<const char*>(&state_[i]);  // its first two lines, read by another core's pairs
+                    prefetch_for_write(a), prefetch_for_write(a + 64);
                 }
                 gather(continued);
                 integrate_list(continued.data(), static_cast<int>(continued.size()));
