@@ -261,7 +261,7 @@ public class EditBeads implements PlugIn {
             }
             default: throw new IllegalStateException(action);
         }
-        if (!action.equals("close")) Results.beadTable(ed.list()).show(Results.BEADS);
+        if (!action.equals("close")) Results.show(Results.beadTable(ed.list()), Results.BEADS);
     }
 
     /**

@@ -30,7 +30,6 @@ public final class Results {
 
     private Results() {}
 
-    /** The bead list as a table (not shown). */
     /** The bead list as a table: the contract's columns, then every extra column the list has. */
     public static ResultsTable beadTable(BeadList list) {
         ResultsTable rt = new ResultsTable();
@@ -60,8 +59,37 @@ public final class Results {
     /** Reads the bead CSV and shows it as the table "Beads"; returns the list. */
     static BeadList showBeads(String csv) throws IOException {
         BeadList list = BeadList.read(java.nio.file.Paths.get(csv));
-        beadTable(list).show(BEADS);
+        show(beadTable(list), BEADS);
         return list;
+    }
+
+    /**
+     * Shows the table in the text window with this title, on the event thread. ResultsTable.show
+     * clears the window's lines and appends the new ones from the calling thread; a repaint that
+     * falls between reads a line already gone (ImageJ's TextCanvas.getChars throws
+     * ArrayIndexOutOfBounds on the event thread). A command runs on its own thread, so the
+     * update is handed to the event thread and waited for.
+     */
+    public static void show(final ResultsTable rt, final String title) {
+        if (java.awt.GraphicsEnvironment.isHeadless() || java.awt.EventQueue.isDispatchThread()) {
+            rt.show(title);
+            return;
+        }
+        try {
+            java.awt.EventQueue.invokeAndWait(new Runnable() {
+                @Override
+                public void run() {
+                    rt.show(title);
+                }
+            });
+        } catch (InterruptedException e) {
+            Thread.currentThread().interrupt();
+        } catch (java.lang.reflect.InvocationTargetException e) {
+            Throwable cause = e.getCause();
+            if (cause instanceof RuntimeException) throw (RuntimeException) cause;
+            if (cause instanceof Error) throw (Error) cause;
+            throw new IllegalStateException("showing the table " + title + ": " + cause, cause);
+        }
     }
 
     /** A CSV file as a table with this title. */
@@ -78,7 +106,7 @@ public final class Results {
                 else rt.setValue(c, i, n);
             }
         }
-        rt.show(title);
+        show(rt, title);
         return rt;
     }
 
@@ -94,7 +122,7 @@ public final class Results {
             else if (v instanceof Boolean) rt.addValue(e.getKey(), ((Boolean) v) ? 1 : 0);
             else if (v instanceof String) rt.addValue(e.getKey(), (String) v);
         }
-        rt.show(title);
+        show(rt, title);
         return o;
     }
 

@@ -159,7 +159,7 @@ public final class EditorView implements BeadEditor.Listener, KeyListener, Mouse
     }
 
     private void showTable() {
-        Results.beadTable(editor.list()).show(Results.BEADS);
+        Results.show(Results.beadTable(editor.list()), Results.BEADS);
         Frame f = WindowManager.getFrame(Results.BEADS);
         if (!(f instanceof TextWindow)) return;
         TextPanel tp = ((TextWindow) f).getTextPanel();
