@@ -260,6 +260,10 @@ private:
     std::vector<BeadSum> acc_;  // per-bead sums of the one-thread path
     // Rebuild buffers, kept to avoid allocating.
     std::vector<int> live_, cell_start_, cell_beads_, cell_of_live_;
+    struct CellBead {
+        double x, y, z, r;
+    };
+    std::vector<CellBead> cell_packed_;  // cell_beads_' positions and radii, in that order
     std::vector<PairSlot> new_pairs_;
     std::vector<WallSlot> new_walls_;
     std::vector<int> free_;     // free beads present, in index order
@@ -377,34 +381,47 @@ void Engine::rebuild() {
             std::vector<int> fill(start.begin(), start.end() - 1);
             for (std::size_t a = 0; a < live.size(); ++a) beads[fill[cell[a]]++] = live[a];
         }
+        // Their positions and radii in that order, side by side: a search
+        // reads its neighbour cells' beads as contiguous runs.
+        std::vector<CellBead>& packed = cell_packed_;
+        packed.resize(live.size());
+        for (std::size_t b = 0; b < live.size(); ++b) {
+            const BeadState& s = state_[beads[b]];
+            packed[b] = {s.x[0], s.x[1], s.x[2], s.r};
+        }
         // The pairs of beads live[a0 .. a1) in (i, j) order, appended to out.
+        // The three cells of a row of the 3 x 3 x 3 neighbourhood are one run
+        // of the sorted beads; every bead of a run is tested without a branch
+        // (j > i and within reach), the partners kept in a buffer and sorted.
         auto search = [&](std::size_t a0, std::size_t a1, std::vector<PairSlot>& out) {
+            std::vector<int> partners(live.size());
+            int* const buf = partners.data();
             for (std::size_t a = a0; a < a1; ++a) {
                 const int i = live[a];
-                const std::size_t first = out.size();
+                const double xi = state_[i].x[0], yi = state_[i].x[1], zi = state_[i].x[2], ri = state_[i].r;
                 const long ci = cell_of(i, 0), cj = cell_of(i, 1), ck = cell_of(i, 2);
-                for (long dk = -1; dk <= 1; ++dk)
-                    for (long dj = -1; dj <= 1; ++dj)
-                        for (long di = -1; di <= 1; ++di) {
-                            const long ca = ci + di, cb = cj + dj, cc = ck + dk;
-                            if (ca < 0 || cb < 0 || cc < 0 || ca >= dim[0] || cb >= dim[1] || cc >= dim[2]) continue;
-                            const long c = (cc * dim[1] + cb) * dim[0] + ca;
-                            for (int b = start[c + 1] - 1; b >= start[c] && beads[b] > i; --b) {
-                                const int j = beads[b];
-                                if (fixed_[i] && fixed_[j]) continue;
-                                const V3 d = state_[i].x - state_[j].x;
-                                const double reach = state_[i].r + state_[j].r + skin_;
-                                if (dot(d, d) < reach * reach) {
-                                    PairSlot ps;
-                                    ps.i = i, ps.j = j;
-                                    out.push_back(ps);
-                                }
-                            }
+                const long i0 = std::max(ci - 1, 0L), i1 = std::min(ci + 1, dim[0] - 1);
+                int found = 0;
+                for (long cc = std::max(ck - 1, 0L); cc <= std::min(ck + 1, dim[2] - 1); ++cc)
+                    for (long cb = std::max(cj - 1, 0L); cb <= std::min(cj + 1, dim[1] - 1); ++cb) {
+                        const long row = (cc * dim[1] + cb) * dim[0];
+                        for (int b = start[row + i0], b1 = start[row + i1 + 1]; b < b1; ++b) {
+                            const CellBead& q = packed[b];
+                            // The same operations as dot(x_i - x_j, ...) < (r_i + r_j + skin)^2.
+                            const double dx = xi - q.x, dy = yi - q.y, dz = zi - q.z;
+                            const double reach = ri + q.r + skin_;
+                            const int j = beads[b];
+                            buf[found] = j;
+                            found += static_cast<int>((j > i) & (dx * dx + dy * dy + dz * dz < reach * reach));
                         }
-                // Beads i come in increasing order: sorting each one's partners
-                // orders the whole list by (i, j).
-                std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
-                          [](const PairSlot& x, const PairSlot& y) { return x.j < y.j; });
+                    }
+                if (fixed_[i]) found = static_cast<int>(std::remove_if(buf, buf + found, [&](int j) { return fixed_[j] != 0; }) - buf);
+                std::sort(buf, buf + found);
+                for (int f = 0; f < found; ++f) {
+                    PairSlot ps;
+                    ps.i = i, ps.j = buf[f];
+                    out.push_back(ps);
+                }
             }
         };
         if (step_on_team_ && threads_ > 1) {
