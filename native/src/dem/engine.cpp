@@ -271,6 +271,8 @@ private:
     std::vector<std::vector<int>> thread_cand_;  // the same, per thread
     std::vector<std::vector<BeadSum>> thread_acc_;  // per-bead sums of each thread's share of the pairs
     std::vector<std::vector<PairSlot>> thread_pairs_;  // a rebuild's pairs, per thread's range of beads
+    std::vector<int> partners_;                         // a rebuild's partners of one bead (one thread)
+    std::vector<std::vector<int>> thread_partners_;     // the same, per thread of the team
     // The team's shares, by bead: thread t takes the beads [bead, bead'),
     // their pairs (as i), their wall contacts and their integration, so the
     // state a thread writes is mostly the state it reads next step (a bead
@@ -393,8 +395,8 @@ void Engine::rebuild() {
         // The three cells of a row of the 3 x 3 x 3 neighbourhood are one run
         // of the sorted beads; every bead of a run is tested without a branch
         // (j > i and within reach), the partners kept in a buffer and sorted.
-        auto search = [&](std::size_t a0, std::size_t a1, std::vector<PairSlot>& out) {
-            std::vector<int> partners(live.size());
+        auto search = [&](std::size_t a0, std::size_t a1, std::vector<PairSlot>& out, std::vector<int>& partners) {
+            partners.resize(live.size());
             int* const buf = partners.data();
             for (std::size_t a = a0; a < a1; ++a) {
                 const int i = live[a];
@@ -428,20 +430,21 @@ void Engine::rebuild() {
             // On the team: each thread a contiguous range of the beads, the
             // ranges' lists joined in order (the same list).
             thread_pairs_.resize(static_cast<std::size_t>(threads_));
+            thread_partners_.resize(static_cast<std::size_t>(threads_));
 #pragma omp parallel num_threads(threads_)
             {
                 const int nt = omp_get_num_threads(), t = omp_get_thread_num();
                 std::vector<PairSlot> mine;  // a local vector: the threads' headers would share a cache line
                 mine.swap(thread_pairs_[t]);
                 mine.clear();
-                search(live.size() * t / nt, live.size() * (t + 1) / nt, mine);
+                search(live.size() * t / nt, live.size() * (t + 1) / nt, mine, thread_partners_[t]);
                 mine.swap(thread_pairs_[t]);
 #pragma omp barrier
 #pragma omp single
                 for (int u = 0; u < nt; ++u) np.insert(np.end(), thread_pairs_[u].begin(), thread_pairs_[u].end());
             }
         } else {
-            search(0, live.size(), np);
+            search(0, live.size(), np, partners_);
         }
     }
     // Keep the tangential history of contacts that persist.
