@@ -156,7 +156,7 @@ struct RefineOptions {
     int rounds = 3;                // passes over all beads (neighbours from the previous pass)
     bool fringe = true;            // fit the phase-contrast fringe term
     std::optional<Container> container;  // voxels beyond radius - margin are not used
-    double wall_margin_um = -1;    // < 0: 3 voxels
+    double wall_margin_um = -1;    // < 0: twice the larger of the voxel and the measured blur
     // Voxels not to fit (PreprocessResult::splash_mask), at any scale: a
     // sample at x um is left out when (*excluded)(floor(x / spacing)) != 0.
     const Volume<uint8_t>* excluded = nullptr;

@@ -510,7 +510,12 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
                bool use_mask = true) {
     const RefineOptions& o = *job.opt;
     const double w0 = first_shell_um(o, job.voxel);
-    const double margin = o.wall_margin_um >= 0 ? o.wall_margin_um : 3.0 * job.voxel;
+    // Samples within the margin of the wall are left out: the wall (far
+    // brighter than glass) blurs into them. Two blur widths keep its blur out
+    // (at one, it pulled wall beads' centres 0.8 um towards the wall on
+    // `medium`); every voxel more loses edge on the wall's side and pulls the
+    // centre the other way (3 voxels: 0.65 um away from it).
+    const double margin = o.wall_margin_um >= 0 ? o.wall_margin_um : 2.0 * std::max(job.voxel, job.blur_um);
     // A start that is already a fit (a later round: only the neighbours'
     // model changed) needs no wide first shell and may stop after one pass.
     const bool refit = start.ok;
