@@ -157,6 +157,13 @@ struct RefineOptions {
     bool fringe = true;            // fit the phase-contrast fringe term
     std::optional<Container> container;  // voxels beyond radius - margin are not used
     double wall_margin_um = -1;    // < 0: twice the larger of the voxel and the measured blur
+    // The container's bottom plane and hole are known (a container file):
+    // voxels within the margin above the plate, or of the hole tube's wall,
+    // are not used either. With fit_plate instead (a container found in the
+    // image, which gives the wall alone), they are fitted to the first
+    // round's beads as fit_container does, and left out from the second on.
+    bool plate_known = false;
+    bool fit_plate = false;
     // Voxels not to fit (PreprocessResult::splash_mask), at any scale: a
     // sample at x um is left out when (*excluded)(floor(x / spacing)) != 0.
     const Volume<uint8_t>* excluded = nullptr;
@@ -179,6 +186,7 @@ struct RefineOptions {
 
 struct RefineReport {
     std::size_t refined = 0, failed = 0;
+    bool plate_cut = false;  // the plate's and the hole tube's margins were left out (RefineOptions::plate_known, fit_plate)
     double mean_shift_um = 0, mean_dr_um = 0;  // last round, refined beads
     double mean_sigma_um = 0, mean_fringe = 0, mean_contrast = 0;
     std::size_t slabs_read = 0;  // refine_beads_from_tiff: reads from the file (one slice each)

@@ -9,6 +9,7 @@
 #include <numeric>
 
 #include "core/rank_value.hpp"
+#include "tomodem/container_fit.hpp"
 #include "tomodem/eigen.hpp"
 #include "tomodem/normal_cdf.hpp"
 #include "tomodem/preprocess.hpp"
@@ -400,10 +401,36 @@ struct MaskRow {
     }
 };
 
+// The samples the container's glass blurs into: beyond the cylinder's radius
+// less the margin and, where the bottom plate and hole are known, within the
+// margin above the plate or of the hole tube's wall.
+struct WallCut {
+    Vec3 a{}, u{}, bp{}, bn{}, hc{};
+    double R = 0, hole_R = 0;
+    bool plate = false;
+    WallCut(const Container& c, double margin, bool plate_known)
+        : a(c.axis_point_um), u(c.axis_dir), bp(c.bottom_point_um), bn(c.bottom_normal), hc(c.hole_center()),
+          R(c.radius_um - margin), hole_R(c.hole_radius_um - margin), plate(plate_known), margin_(margin) {}
+    bool excluded(double x, double y, double z) const {
+        const double e[3] = {x - a[0], y - a[1], z - a[2]};
+        const double t = e[0] * u[0] + e[1] * u[1] + e[2] * u[2];
+        if (R <= 0 || e[0] * e[0] + e[1] * e[1] + e[2] * e[2] - t * t > R * R) return true;
+        if (!plate) return false;
+        const double f[3] = {x - hc[0], y - hc[1], z - hc[2]};
+        const double h = f[0] * bn[0] + f[1] * bn[1] + f[2] * bn[2];  // height over the plate (hc lies on it)
+        if (h >= margin_) return false;
+        // Below the plate's margin only the hole is open, less the tube's margin.
+        return hole_R <= 0 || f[0] * f[0] + f[1] * f[1] + f[2] * f[2] - h * h > hole_R * hole_R;
+    }
+
+private:
+    double margin_ = 0;
+};
+
 // Collects the shell samples of bead b (fit p) through at(i, j, k).
 template <class At>
 Shell gather(const At& at, const Geometry& G, const Fit& p, double w, std::size_t max_samples, std::size_t min_stride,
-                           const std::vector<const Fit*>& nbrs, const std::optional<Container>& cont, double wall_margin,
+                           const std::vector<const Fit*>& nbrs, const WallCut* wall,
                            const Volume<uint8_t>* excluded, std::size_t* n_excluded = nullptr) {
     const Spacing& sp = G.sp;
     const double rin = std::max(0.0, p.R - w), rout = p.R + w;
@@ -470,15 +497,7 @@ Shell gather(const At& at, const Geometry& G, const Fit& p, double w, std::size_
         const MaskRow mask(excluded, mask_on_grid, r.j, r.k, y, z);
         for (auto i = r.a + static_cast<std::ptrdiff_t>(first); i <= r.b; i += static_cast<std::ptrdiff_t>(stride)) {
             const double x = (i + 0.5) * sp.x;
-            if (cont) {
-                const auto& a = cont->axis_point_um;
-                const auto& u = cont->axis_dir;
-                const double e[3] = {x - a[0], y - a[1], z - a[2]};
-                const double t = e[0] * u[0] + e[1] * u[1] + e[2] * u[2];
-                const double r2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2] - t * t;
-                const double R = cont->radius_um - wall_margin;
-                if (R <= 0 || r2 > R * R) continue;
-            }
+            if (wall && wall->excluded(x, y, z)) continue;
             if (mask.excluded(i, x)) {
                 if (n_excluded) ++*n_excluded;
                 continue;
@@ -496,6 +515,8 @@ struct Job {
     Geometry G;
     double voxel;        // smallest voxel size
     double blur_um = 0;  // median blur s of the last round's fits (0: none yet): the scanner's, alike for every bead
+    std::optional<Container> container;  // the options', its plate fitted after the first round (fit_plate)
+    bool plate = false;                  // its bottom plate and hole are known
 };
 
 // Half-width of a bead's first shell at full-resolution voxel `voxel`: 3
@@ -516,6 +537,9 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
     // `medium`); every voxel more loses edge on the wall's side and pulls the
     // centre the other way (3 voxels: 0.65 um away from it).
     const double margin = o.wall_margin_um >= 0 ? o.wall_margin_um : 2.0 * std::max(job.voxel, job.blur_um);
+    const std::optional<WallCut> wall_cut =
+        job.container ? std::optional<WallCut>(WallCut(*job.container, margin, job.plate)) : std::nullopt;
+    const WallCut* const wall = wall_cut ? &*wall_cut : nullptr;
     // A start that is already a fit (a later round: only the neighbours'
     // model changed) needs no wide first shell and may stop after one pass.
     const bool refit = start.ok;
@@ -578,9 +602,9 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
         // -> 1.351; the paper's size: refinement 10.3 -> 9.2 s, the same
         // centre and radius RMS). Half of every pass cost a bead, above.
         const std::size_t pass_stride = (!refit && !last && pass == 0) ? 2 : stride;
-        auto S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, o.container, margin,
+        auto S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, wall,
                         refit && use_mask ? o.excluded : nullptr, &n_masked);
-        if (n_masked > 3 * S.size()) S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, o.container, margin, nullptr), n_masked = 0;
+        if (n_masked > 3 * S.size()) S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, wall, nullptr), n_masked = 0;
         if (S.size() < 50) return start;
         if (pass == 0 && job.blur_um > 0 && (n_masked || (refit && blur_low(p)))) {
             // The last fit saw the splash: its blur and fringe may have bent
@@ -838,11 +862,48 @@ double blurred_ball(double rho, double R, double s) {
     return Phi(u) - Phi(-v) - s / rho * kInvSqrt2Pi * (std::exp(-0.5 * u * u) - std::exp(-0.5 * v * v));
 }
 
+namespace {
+
+// The bottom plane and hole of the job's container (found in the image,
+// which gives the wall alone), fitted to the round's fits as fit_container
+// fits them to a bead list; the wall's cylinder is kept. Left as it was
+// when the fit fails, or finds beads in the hole without fixing its radius:
+// the refinement then cuts at the wall only.
+void fit_plate(Job& job, const std::vector<Fit>& fits) {
+    if (!job.opt->fit_plate || job.plate || !job.container) return;
+    BeadList list;
+    for (std::size_t b = 0; b < fits.size(); ++b) {
+        if (!fits[b].ok) continue;
+        Bead bead;
+        bead.id = static_cast<std::int64_t>(b + 1);
+        bead.centre_um = {fits[b].c[0], fits[b].c[1], fits[b].c[2]};
+        bead.radius_um = fits[b].R;
+        list.push_back(bead);
+    }
+    try {
+        ContainerFitOptions o;
+        o.accept_ill_conditioned = true;
+        const ContainerFitResult f = fit_container(list, o);
+        if (f.hole.n_beads_inside > 0 && !f.hole.fitted) return;
+        Container& c = *job.container;
+        c.bottom_point_um = f.container.bottom_point_um;
+        c.bottom_normal = f.container.bottom_normal;
+        c.hole_radius_um = f.container.hole_radius_um;
+        c.hole_depth_um = f.container.hole_depth_um;
+        c.hole_center_um = f.container.hole_center_um;
+        job.plate = true;
+    } catch (const std::exception&) {
+    }
+}
+
+}  // namespace
+
 template <class T>
 RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOptions& opt, const Progress& progress) {
     check_beads(beads);
     if (gray.size() == 0) throw InvalidInput("refine: the gray image is empty");
     Job job{&opt, {gray.dims(), gray.spacing(), 0, gray.nz()}, std::min({gray.spacing().x, gray.spacing().y, gray.spacing().z})};
+    job.container = opt.container, job.plate = opt.plate_known && opt.container;
     const std::vector<Fit> start = starts_of(beads, opt.initial_sigma_um > 0 ? opt.initial_sigma_um : job.voxel, opt);
     std::vector<Fit> cur = start;
     const auto nbr = neighbours(beads, 8.0 * job.voxel + 2 * opt.detection_voxel_um);
@@ -857,10 +918,12 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
         std::vector<Fit> next(beads.size());
         refine_round(at, job, all, cur, next, nbr, threads, r + 1 == rounds);
         end_round(cur, next);
+        if (r + 1 < rounds) fit_plate(job, cur);
         progress.report(double(r + 1) / rounds);
     }
     RefineReport rep = finish(beads, start, cur, held_count(beads.size(), opt));
     rep.coarse_kept = coarse_kept;
+    rep.plate_cut = job.plate;
     return rep;
 }
 
@@ -884,6 +947,7 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
                                 const RefineOptions& opt, const Progress& progress) {
     const Dims dims = reader.info().dims;
     Job job{&opt, {dims, spacing, 0, 0}, std::min({spacing.x, spacing.y, spacing.z})};
+    job.container = opt.container, job.plate = opt.plate_known && opt.container;
     const std::vector<Fit> start = starts_of(beads, opt.initial_sigma_um > 0 ? opt.initial_sigma_um : job.voxel, opt);
     std::vector<Fit> cur = start;
     const auto nbr = neighbours(beads, 8.0 * job.voxel + 2 * opt.detection_voxel_um);
@@ -972,11 +1036,13 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
             progress.report((r + double(pos) / double(order.size())) / rounds);
         }
         end_round(cur, next);
+        if (r + 1 < rounds) fit_plate(job, cur);
     }
     const std::size_t slabs = rep.slabs_read;
     rep = finish(beads, start, cur, held_count(beads.size(), opt));
     rep.slabs_read = slabs;
     rep.coarse_kept = coarse_kept;
+    rep.plate_cut = job.plate;
     return rep;
 }
 

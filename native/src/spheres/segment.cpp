@@ -37,6 +37,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+
 struct Source {
     Dims dims;
     Spacing spacing;
@@ -221,9 +222,13 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
         ro.detection_voxel_um = vox;
         ro.threads = opt.threads;
         if (!ro.container) {
-            if (opt.preprocess.container) ro.container = opt.preprocess.container;
-            else if (pre.report.wall.found)
+            if (opt.preprocess.container) {
+                ro.container = opt.preprocess.container;
+                ro.plate_known = true;
+            } else if (pre.report.wall.found) {
                 ro.container = wall_to_container(pre.report.wall, det_sp, rep.detection_dims.nz);
+                ro.fit_plate = true;
+            }
         }
         if (ro.initial_sigma_um < 0) ro.initial_sigma_um = 1.2 * std::min({src.spacing.x, src.spacing.y, src.spacing.z});
         if (!ro.excluded && pre.splash_mask.size()) ro.excluded = &pre.splash_mask;
@@ -468,7 +473,7 @@ nlohmann::json to_json(const RefineReport& r) {
             {"mean_shift_um", r.mean_shift_um}, {"mean_radius_change_um", r.mean_dr_um},
             {"mean_edge_sigma_um", r.mean_sigma_um}, {"mean_fringe_relative", r.mean_fringe},
             {"mean_contrast_gray", r.mean_contrast}, {"slabs_read", r.slabs_read},
-            {"coarse_kept", r.coarse_kept}};
+            {"coarse_kept", r.coarse_kept},           {"plate_cut", r.plate_cut}};
 }
 
 nlohmann::json to_json(const SegmentReport& r) {

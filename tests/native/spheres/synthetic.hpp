@@ -34,6 +34,7 @@ struct SynthOptions {
     double z_drift = 0;                // gray per slice added to everything
     double wall_r = 0, wall_thickness = 4, wall_level = 200;  // 0: no wall; centred in x, y
     double outside_level = 145;
+    double plate_z = 0, plate_level = 190;  // a bright bottom plate below z = plate_z (voxels; 0: none)
     unsigned seed = 7;
     int supersample = 4;
 };
@@ -88,10 +89,19 @@ inline Volume<float> render(const std::vector<SynthBead>& beads, const SynthOpti
                     else if (r >= o.wall_r + o.wall_thickness) extra(i, j, k) = static_cast<float>(o.outside_level - o.void_level);
                 }
     }
+    if (o.plate_z > 0) {
+        for (std::size_t k = 0; k < o.nz; ++k) {
+            // the slice's share of the plate (partial volume)
+            const double f = std::clamp(o.plate_z - double(k), 0.0, 1.0);
+            if (f <= 0) continue;
+            for (std::size_t j = 0; j < o.ny; ++j)
+                for (std::size_t i = 0; i < o.nx; ++i) extra(i, j, k) += static_cast<float>(f * (o.plate_level - o.void_level));
+        }
+    }
     Volume<float> gb = glass, eb = extra;
     if (o.psf_sigma > 0) {
         gb = gaussian_filter(glass, o.psf_sigma);
-        if (o.wall_r > 0) eb = gaussian_filter(extra, o.psf_sigma);
+        if (o.wall_r > 0 || o.plate_z > 0) eb = gaussian_filter(extra, o.psf_sigma);
     }
     // Phase contrast: -kappa * (discrete) Laplacian of the blurred glass
     // fraction, kappa scaled so that a flat edge peaks at `fringe` gray.

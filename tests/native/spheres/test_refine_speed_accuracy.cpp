@@ -10,6 +10,7 @@
 #include <random>
 
 #include "spheres/synthetic.hpp"
+#include "tomodem/container.hpp"
 #include "tomodem/segment.hpp"
 #include "tomodem/spheres.hpp"
 
@@ -95,6 +96,51 @@ TEST(RefineAccuracy, NoiselessIsolatedBallIsRecoveredExactly) {
     std::printf("noiseless: centre error %.5f radius error %+.5f (voxels)\n", dc, dr);
     EXPECT_LT(dc, 0.005);
     EXPECT_LT(std::abs(dr), 0.03);
+}
+
+// A ball resting on a bright plate (45 gray above glass, three times the
+// bead's contrast): the plate's blur reaches into the bead's lower edge.
+// With the plate known, the samples within two blur widths of it are left
+// out and the ball comes back; without, the fit reads the plate's blur as
+// the bead's edge (printed, for the record).
+TEST(RefineAccuracy, BallOnABrightPlateIsRecoveredWithThePlateLeftOut) {
+    SynthOptions o;
+    o.nx = o.ny = o.nz = 40;
+    o.noise = 0;
+    o.supersample = 8;
+    o.psf_sigma = 1.0;
+    o.plate_z = 4.0;
+    const std::vector<SynthBead> truth = {{20.3, 19.6, 4.0 + 10.2 + 0.05, 10.2}};
+    const auto g = render(truth, o);
+    Container c;
+    c.axis_point_um = {20, 20, 4};
+    c.axis_dir = {0, 0, 1};
+    c.radius_um = 100;
+    c.bottom_point_um = {20, 20, 4};
+    c.bottom_normal = {0, 0, 1};
+    auto fit = [&](bool plate, double& dc, double& dr) {
+        BeadList beads(1);
+        beads[0].id = 1;
+        beads[0].centre_um = {20.8, 19.1, truth[0].z + 0.4};
+        beads[0].radius_um = 9.7;
+        RefineOptions ro;
+        ro.threads = 1;
+        ro.container = c;
+        ro.plate_known = plate;
+        const auto rep = refine_beads(g, beads, ro);
+        EXPECT_EQ(rep.refined, 1u);
+        EXPECT_EQ(rep.plate_cut, plate);
+        dc = std::hypot(beads[0].centre_um[0] - truth[0].x, beads[0].centre_um[1] - truth[0].y,
+                        beads[0].centre_um[2] - truth[0].z);
+        dr = beads[0].radius_um - truth[0].r;
+    };
+    double dc_cut, dr_cut, dc_all, dr_all;
+    fit(true, dc_cut, dr_cut);
+    fit(false, dc_all, dr_all);
+    std::printf("on a plate: plate left out: centre %.4f radius %+.4f; plate used: centre %.4f radius %+.4f (voxels)\n",
+                dc_cut, dr_cut, dc_all, dr_all);
+    EXPECT_LT(dc_cut, 0.02);
+    EXPECT_LT(std::abs(dr_cut), 0.03);
 }
 
 TEST(RefineAccuracy, SameBytesOnOneAndTwoThreads) {
