@@ -515,6 +515,7 @@ struct Job {
     Geometry G;
     double voxel;        // smallest voxel size
     double blur_um = 0;  // median blur s of the last round's fits (0: none yet): the scanner's, alike for every bead
+    double median_R_um = 0;  // median radius of the last round's fits (0: none yet)
     std::optional<Container> container;  // the options', its plate fitted after the first round (fit_plate)
     bool plate = false;                  // its bottom plate and hole are known
 };
@@ -528,7 +529,7 @@ double first_shell_um(const RefineOptions& o, double voxel) {
 // One bead, one round: shells re-centred on the fit (see early below).
 template <class At>
 Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector<const Fit*>& nbrs, bool last,
-               bool use_mask = true) {
+               bool use_mask = true, bool retry = true) {
     const RefineOptions& o = *job.opt;
     const double w0 = first_shell_um(o, job.voxel);
     // Samples within the margin of the wall are left out: the wall (far
@@ -648,9 +649,19 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
     // What is left of a shell under a splash can let the blur run off (a
     // splash over a small bead): then the whole shell, splash and all.
     const bool blur_off = blur_low(p) || (job.blur_um > 0 && p.s > 1.5 * job.blur_um);
-    if (masked && (!plausible(p) || blur_off)) return refine_one(at, job, start, nbrs, last, false);
+    if (masked && (!plausible(p) || blur_off)) return refine_one(at, job, start, nbrs, last, false, retry);
     const bool ok = plausible(p);
     if (!ok) {
+        // A bad cut starts small and off its bead, and the fit can fail from
+        // there: once more from the beads' median radius at the same centre,
+        // kept only if it finds a bead-sized ball (a failed fit of debris or
+        // of a splash's piece then stays failed, and is dropped).
+        if (retry && job.median_R_um > 0 && start.R < 0.85 * job.median_R_um) {
+            Fit wider = start;
+            wider.R = job.median_R_um;
+            const Fit f = refine_one(at, job, wider, nbrs, last, use_mask, false);
+            if (f.ok && f.R > 0.75 * job.median_R_um) return f;
+        }
         Fit f = start;
         f.ok = false;
         return f;
@@ -698,14 +709,15 @@ std::vector<std::vector<std::size_t>> neighbours(const BeadList& beads, double r
 }
 
 // Median blur s of the fits among fs (0 when none is a fit yet).
-double median_blur(const std::vector<Fit>& fs) {
+double median_of(const std::vector<Fit>& fs, double Fit::*field) {
     std::vector<double> s;
     for (const Fit& f : fs)
-        if (f.ok) s.push_back(f.s);
+        if (f.ok) s.push_back(f.*field);
     if (s.empty()) return 0.0;
     std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(s.size() / 2), s.end());
     return s[s.size() / 2];
 }
+double median_blur(const std::vector<Fit>& fs) { return median_of(fs, &Fit::s); }
 
 // The gray value of voxel (i, j, k) of an image in memory, its ring artifacts taken out.
 template <class T>
@@ -914,7 +926,7 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
     const std::size_t coarse_kept = opt.coarse ? coarse_round(opt, job.voxel, cur, nbr, threads) : 0;
     const int rounds = std::max(1, opt.rounds);
     for (int r = 0; r < rounds; ++r) {
-        job.blur_um = median_blur(cur);
+        job.blur_um = median_blur(cur), job.median_R_um = median_of(cur, &Fit::R);
         std::vector<Fit> next(beads.size());
         refine_round(at, job, all, cur, next, nbr, threads, r + 1 == rounds);
         end_round(cur, next);
@@ -989,7 +1001,7 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
     const std::size_t coarse_kept = opt.coarse ? coarse_round(opt, job.voxel, cur, nbr, threads) : 0;
     const int rounds = std::max(1, opt.rounds);
     for (int r = 0; r < rounds; ++r) {
-        job.blur_um = median_blur(cur);
+        job.blur_um = median_blur(cur), job.median_R_um = median_of(cur, &Fit::R);
         std::vector<std::size_t> order = refined_indices(beads.size(), opt);
         std::vector<std::pair<std::size_t, std::size_t>> spans(beads.size());
         for (std::size_t b = 0; b < beads.size(); ++b) spans[b] = span_of(cur[b]);

@@ -143,6 +143,38 @@ TEST(RefineAccuracy, BallOnABrightPlateIsRecoveredWithThePlateLeftOut) {
     EXPECT_LT(std::abs(dr_cut), 0.03);
 }
 
+// A bad cut: the detection gave one bead of a packing a region a fraction of
+// its size, off its centre. The fit from there fails; it is tried once more
+// from the packing's median radius at the same centre and finds the bead.
+TEST(RefineAccuracy, BadCutStartIsRetriedFromTheMedianRadius) {
+    SynthOptions o;
+    o.nx = o.ny = o.nz = 48;
+    o.seed = 31;
+    const auto truth = touching_lattice(9.5, 0.3, 48, 5);
+    const auto g = render(truth, o);
+    BeadList beads(truth.size());
+    for (std::size_t b = 0; b < truth.size(); ++b) {
+        beads[b].id = static_cast<std::int64_t>(b + 1);
+        beads[b].centre_um = {truth[b].x, truth[b].y, truth[b].z};
+        beads[b].radius_um = truth[b].r;
+    }
+    const std::size_t cut = 5;
+    // The region's centroid, off towards its piece, and its volume-equivalent
+    // radius (from this start the fit alone fails: 4.8 voxels off, R 6.8 small).
+    beads[cut].centre_um[0] += 0.5 * truth[cut].r;
+    beads[cut].radius_um = 0.3 * truth[cut].r;
+    RefineOptions ro;
+    ro.threads = 1;
+    const auto rep = refine_beads(g, beads, ro);
+    const double dc = std::hypot(beads[cut].centre_um[0] - truth[cut].x, beads[cut].centre_um[1] - truth[cut].y,
+                                 beads[cut].centre_um[2] - truth[cut].z);
+    const double dr = beads[cut].radius_um - truth[cut].r;
+    std::printf("bad cut: failed %zu, centre error %.4f radius error %+.4f (voxels)\n", rep.failed, dc, dr);
+    EXPECT_EQ(rep.failed, 0u);
+    EXPECT_LT(dc, 0.2);
+    EXPECT_LT(std::abs(dr), 0.2);
+}
+
 TEST(RefineAccuracy, SameBytesOnOneAndTwoThreads) {
     SynthOptions o;
     o.nx = o.ny = o.nz = 48;
