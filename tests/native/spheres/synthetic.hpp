@@ -185,6 +185,23 @@ inline std::vector<SynthBead> touching_lattice(double r, double gap, std::size_t
     return b;
 }
 
+// The truth as a bead list (ids from 1), each centre moved by shift and each
+// radius by dr: a refinement's start.
+inline BeadList bead_list(const std::vector<SynthBead>& truth, std::array<double, 3> shift = {0, 0, 0}, double dr = 0) {
+    BeadList beads(truth.size());
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+        beads[i].id = static_cast<std::int64_t>(i + 1);
+        beads[i].centre_um = {truth[i].x + shift[0], truth[i].y + shift[1], truth[i].z + shift[2]};
+        beads[i].radius_um = truth[i].r + dr;
+    }
+    return beads;
+}
+
+// Distance (voxels) from a fitted bead's centre to the truth's.
+inline double centre_error(const Bead& got, const SynthBead& truth) {
+    return std::hypot(got.centre_um[0] - truth.x, got.centre_um[1] - truth.y, got.centre_um[2] - truth.z);
+}
+
 // Errors (voxels) of the detected beads against the truth: for each truth
 // bead the nearest detected centre, counted when within half its radius.
 struct MatchErrors {

@@ -130,8 +130,7 @@ TEST(RefineAccuracy, BallOnABrightPlateIsRecoveredWithThePlateLeftOut) {
         const auto rep = refine_beads(g, beads, ro);
         EXPECT_EQ(rep.refined, 1u);
         EXPECT_EQ(rep.plate_cut, plate);
-        dc = std::hypot(beads[0].centre_um[0] - truth[0].x, beads[0].centre_um[1] - truth[0].y,
-                        beads[0].centre_um[2] - truth[0].z);
+        dc = testing::centre_error(beads[0], truth[0]);
         dr = beads[0].radius_um - truth[0].r;
     };
     double dc_cut, dr_cut, dc_all, dr_all;
@@ -152,12 +151,7 @@ TEST(RefineAccuracy, BadCutStartIsRetriedFromTheMedianRadius) {
     o.seed = 31;
     const auto truth = touching_lattice(9.5, 0.3, 48, 5);
     const auto g = render(truth, o);
-    BeadList beads(truth.size());
-    for (std::size_t b = 0; b < truth.size(); ++b) {
-        beads[b].id = static_cast<std::int64_t>(b + 1);
-        beads[b].centre_um = {truth[b].x, truth[b].y, truth[b].z};
-        beads[b].radius_um = truth[b].r;
-    }
+    BeadList beads = testing::bead_list(truth);
     const std::size_t cut = 5;
     // The region's centroid, off towards its piece, and its volume-equivalent
     // radius (from this start the fit alone fails: 4.8 voxels off, R 6.8 small).
@@ -166,8 +160,7 @@ TEST(RefineAccuracy, BadCutStartIsRetriedFromTheMedianRadius) {
     RefineOptions ro;
     ro.threads = 1;
     const auto rep = refine_beads(g, beads, ro);
-    const double dc = std::hypot(beads[cut].centre_um[0] - truth[cut].x, beads[cut].centre_um[1] - truth[cut].y,
-                                 beads[cut].centre_um[2] - truth[cut].z);
+    const double dc = testing::centre_error(beads[cut], truth[cut]);
     const double dr = beads[cut].radius_um - truth[cut].r;
     std::printf("bad cut: failed %zu, centre error %.4f radius error %+.4f (voxels)\n", rep.failed, dc, dr);
     EXPECT_EQ(rep.failed, 0u);
@@ -181,14 +174,7 @@ TEST(RefineAccuracy, SameBytesOnOneAndTwoThreads) {
     o.fringe = 18;
     const auto truth = touching_lattice(9.5, 0.3, 48, 3);
     const auto g = render(truth, o);
-    BeadList start;
-    for (std::size_t i = 0; i < truth.size(); ++i) {
-        Bead b;
-        b.id = static_cast<std::int64_t>(i + 1);
-        b.centre_um = {truth[i].x + 0.4, truth[i].y - 0.3, truth[i].z + 0.2};
-        b.radius_um = truth[i].r - 0.3;
-        start.push_back(b);
-    }
+    const BeadList start = testing::bead_list(truth, {0.4, -0.3, 0.2}, -0.3);
     BeadList a = start, b = start;
     RefineOptions o1, o2;
     o1.threads = 1;
