@@ -87,6 +87,7 @@ struct SegmentReport {
     std::size_t splashes_dropped = 0; // small regions that are not glass, removed after refinement (drop_splashes)
     std::size_t recovered = 0;        // beads found in glass no detected bead covered (SegmentOptions::recover_missed)
     double ring_max_gray = 0;         // largest ring offset taken out before the refinement (0: none)
+    std::size_t aspherical_fits = 0;  // beads flagged aspherical by their refined fit (flag_aspherical_fits)
     std::vector<StageRecord> stages;
     double wall_s = 0, peak_rss_mb = 0;
     double detection_radius_vox = 0;  // estimated bead radius in voxels at the detection scale

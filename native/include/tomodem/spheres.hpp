@@ -128,6 +128,18 @@ struct RefineReport;
 // per-bead levels of refine_beads (same order as beads); returns the count.
 std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double glass_level, double void_level);
 
+// Flags as aspherical (status Flagged, reason "aspherical") the `auto` beads
+// of at least min_radius_voxels whose refined edge fits a sphere far worse
+// than the list's: residual RMS over contrast (from Bead::quality) above
+// ratio times the median of the refined beads. A sphere fitted to an
+// ellipsoid's edge is not its volume-equivalent sphere (at the paper's size
+// the 3 ellipsoids of the 4_5 phantom come out 15-21 um small, 1.6-1.9 times
+// the median misfit, every sphere under 1.1); under about 20 voxels noise and
+// splashes hide the shape (`medium`: ellipsoids 1.06-1.19, spheres up to
+// 1.76), so smaller beads are left as they are. Returns the count.
+std::size_t flag_aspherical_fits(BeadList& beads, double voxel_um, double min_radius_voxels = 20.0,
+                                 double ratio = 1.3);
+
 // Candidates for beads the detection missed: the glass of the detection
 // binary that no bead of the list covers (within its radius plus one voxel
 // of the binary), in 6-connected pieces of at least min_fraction of a bead

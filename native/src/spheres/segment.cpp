@@ -258,6 +258,7 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
         rep.splashes_dropped = drop_splashes(res.beads, rep.refine, pre.report.levels.glass_level,
                                              pre.report.levels.void_level);
     }
+    if (rep.refined) rep.aspherical_fits = flag_aspherical_fits(res.beads, std::min({src.spacing.x, src.spacing.y, src.spacing.z}));
     rep.overlap_dropped = drop_overlapping_beads(res.beads, opt.max_overlap);
     if ((rep.overlap_dropped || rep.splashes_dropped) && res.labels.size()) {
         std::vector<std::uint32_t> to(fitted + 1, 0);
@@ -493,6 +494,7 @@ nlohmann::json to_json(const SegmentReport& r) {
     j["counts"]["found"] = r.beads;
     j["counts"]["dropped_overlapping"] = r.overlap_dropped;
     j["counts"]["recovered"] = r.recovered;
+    j["counts"]["flagged_aspherical_fit"] = r.aspherical_fits;
     j["counts"]["dropped_splashes"] = r.splashes_dropped;
     j["refined"] = r.refined;
     if (r.refined) j["refine"] = to_json(r.refine);
