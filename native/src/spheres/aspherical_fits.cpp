@@ -1,7 +1,7 @@
 // Aspherical beads told by their refined fit (tomodem/spheres.hpp).
-#include <algorithm>
 #include <vector>
 
+#include "core/rank_value.hpp"
 #include "tomodem/spheres.hpp"
 
 namespace tomodem {
@@ -13,8 +13,7 @@ std::size_t flag_aspherical_fits(BeadList& beads, double voxel_um, double min_ra
     for (const Bead& b : beads)
         if (b.quality > 0) m.push_back(misfit(b));
     if (m.size() < 8) return 0;  // too few beads for a median misfit
-    std::nth_element(m.begin(), m.begin() + static_cast<std::ptrdiff_t>(m.size() / 2), m.end());
-    const double median = m[m.size() / 2];
+    const double median = rank_value<16>(m.data(), m.size(), m.size() / 2);
     std::size_t n = 0;
     for (Bead& b : beads) {
         if (b.status != BeadStatus::Auto || b.quality <= 0 || b.radius_um < min_radius_voxels * voxel_um) continue;

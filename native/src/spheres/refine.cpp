@@ -405,12 +405,12 @@ struct MaskRow {
 // less the margin and, where the bottom plate and hole are known, within the
 // margin above the plate or of the hole tube's wall.
 struct WallCut {
-    Vec3 a{}, u{}, bp{}, bn{}, hc{};
-    double R = 0, hole_R = 0;
+    Vec3 a{}, u{}, bn{}, hc{};
+    double R = 0, hole_R = 0, margin = 0;
     bool plate = false;
-    WallCut(const Container& c, double margin, bool plate_known)
-        : a(c.axis_point_um), u(c.axis_dir), bp(c.bottom_point_um), bn(c.bottom_normal), hc(c.hole_center()),
-          R(c.radius_um - margin), hole_R(c.hole_radius_um - margin), plate(plate_known), margin_(margin) {}
+    WallCut(const Container& c, double margin_um, bool plate_known)
+        : a(c.axis_point_um), u(c.axis_dir), bn(c.bottom_normal), hc(c.hole_center()), R(c.radius_um - margin_um),
+          hole_R(c.hole_radius_um - margin_um), margin(margin_um), plate(plate_known) {}
     bool excluded(double x, double y, double z) const {
         const double e[3] = {x - a[0], y - a[1], z - a[2]};
         const double t = e[0] * u[0] + e[1] * u[1] + e[2] * u[2];
@@ -418,13 +418,10 @@ struct WallCut {
         if (!plate) return false;
         const double f[3] = {x - hc[0], y - hc[1], z - hc[2]};
         const double h = f[0] * bn[0] + f[1] * bn[1] + f[2] * bn[2];  // height over the plate (hc lies on it)
-        if (h >= margin_) return false;
+        if (h >= margin) return false;
         // Below the plate's margin only the hole is open, less the tube's margin.
         return hole_R <= 0 || f[0] * f[0] + f[1] * f[1] + f[2] * f[2] - h * h > hole_R * hole_R;
     }
-
-private:
-    double margin_ = 0;
 };
 
 // Collects the shell samples of bead b (fit p) through at(i, j, k).
@@ -708,7 +705,7 @@ std::vector<std::vector<std::size_t>> neighbours(const BeadList& beads, double r
     return out;
 }
 
-// Median blur s of the fits among fs (0 when none is a fit yet).
+// Median of a field of the fits among fs (0 when none is a fit yet).
 double median_of(const std::vector<Fit>& fs, double Fit::*field) {
     std::vector<double> s;
     for (const Fit& f : fs)

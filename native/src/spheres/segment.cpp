@@ -37,7 +37,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-
 struct Source {
     Dims dims;
     Spacing spacing;
@@ -258,7 +257,7 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
         rep.splashes_dropped = drop_splashes(res.beads, rep.refine, pre.report.levels.glass_level,
                                              pre.report.levels.void_level);
     }
-    if (rep.refined) rep.aspherical_fits = flag_aspherical_fits(res.beads, std::min({src.spacing.x, src.spacing.y, src.spacing.z}));
+    if (rep.refined) rep.aspherical_fits = flag_aspherical_fits(res.beads, full_vox);
     rep.overlap_dropped = drop_overlapping_beads(res.beads, opt.max_overlap);
     if ((rep.overlap_dropped || rep.splashes_dropped) && res.labels.size()) {
         std::vector<std::uint32_t> to(fitted + 1, 0);
