@@ -149,9 +149,19 @@ struct RingProfile {
     }
 };
 
+// One splash of the mask, as the Gaussian blob it is taken for: it adds
+// amplitude_gray exp(-|x - centre|^2 / (2 sigma^2)) to the scan (the scan's
+// own blob, the smoothing it was measured through taken off). A start for
+// the refinement, which fits it beside a bead its mask would cover.
+struct SplashBlob {
+    Vec3 centre_um{};
+    double amplitude_gray = 0, sigma_um = 0;
+};
+
 struct PreprocessResult {
     Volume<uint8_t> binary;   // 255 glass, 0 air or excluded
     Volume<uint8_t> splash_mask;  // 1 where a splash adds more than about 2 gray; empty when off
+    std::vector<SplashBlob> splash_blobs;  // the mask's splashes as blobs (with splash_mask)
     RingProfile rings;            // with measure_rings
     PreprocessReport report;
 };
@@ -202,6 +212,7 @@ void subtract_rings(Volume<float>& gray, const RingProfile& rings);
 struct SplashMaskReport {
     double level = 0;  // smoothed gray (drift removed) that a splash core exceeds
     std::uint64_t splashes = 0, voxels = 0;
+    std::vector<SplashBlob> blobs;  // one per splash painted
 };
 Volume<uint8_t> splash_mask(const Volume<float>& gray, const std::vector<uint8_t>* inside,
                             const std::vector<double>& threshold_per_slice, double residual_noise,

@@ -51,6 +51,7 @@
 namespace tomodem {
 
 struct RingProfile;  // tomodem/preprocess.hpp
+struct SplashBlob;   // tomodem/preprocess.hpp
 
 struct RegionStats {
     std::uint32_t label = 0;
@@ -179,6 +180,11 @@ struct RefineOptions {
     // Voxels not to fit (PreprocessResult::splash_mask), at any scale: a
     // sample at x um is left out when (*excluded)(floor(x / spacing)) != 0.
     const Volume<uint8_t>* excluded = nullptr;
+    // The excluded voxels' splashes as blobs (PreprocessResult::splash_blobs,
+    // in um): a bead whose edge shell they would cover is fitted beside them,
+    // each blob's centre, amplitude and width fitted too, instead of losing
+    // the covered samples. Null or empty: the mask alone.
+    const std::vector<SplashBlob>* splashes = nullptr;
     // Ring artifacts to take out of the gray values before fitting (preprocess's
     // RingProfile, measured at any scale); null: none.
     const RingProfile* rings = nullptr;
@@ -203,6 +209,7 @@ struct RefineReport {
     double mean_sigma_um = 0, mean_fringe = 0, mean_contrast = 0;
     std::size_t slabs_read = 0;  // refine_beads_from_tiff: reads from the file (one slice each)
     std::size_t coarse_kept = 0;  // beads whose full-resolution rounds started from the coarse fit
+    std::size_t beside_splashes = 0;  // beads whose last fit took splash blobs out of their edge (RefineOptions::splashes)
     // Per bead, in list order: the fitted gray levels inside and outside its
     // edge (b_in, b_out of the model); NaN where the fit failed.
     std::vector<double> interior_level, exterior_level;

@@ -617,6 +617,7 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
         rep.splash_mask_level = sr.level;
         rep.splashes_masked = sr.splashes;
         rep.splash_mask_voxels = sr.voxels;
+        res.splash_blobs = std::move(sr.blobs);
         if (!sr.voxels) res.splash_mask = Volume<uint8_t>();
     }
     progress.report(1.0);

@@ -95,6 +95,7 @@ Volume<uint8_t> splash_mask(const Volume<float>& gray, const std::vector<uint8_t
         std::fill(mask.values().begin(), mask.values().end(), uint8_t{0});
         std::fill(done.begin(), done.end(), uint8_t{0});
         rep.splashes = 0;
+        rep.blobs.clear();
         const double t = level - p50;
         for (std::size_t p0 = 0; p0 < d.count(); ++p0) {
             if (done[p0] || !in(p0) || value(p0) <= level) continue;
@@ -136,6 +137,15 @@ Volume<uint8_t> splash_mask(const Volume<float>& gray, const std::vector<uint8_t
             const double sv = scan / vox;  // a scan voxel, in the image's voxels
             const double rm = std::min(3.0 * rc + 2.0 * sv, std::max(rc, w * std::sqrt(2.0 * std::log(std::max(A, 2.5) / 2.0))) + sv);
             ++rep.splashes;
+            // The scan's own blob: the 1.5-scan-voxel smoothing and the
+            // block mean (a box of one voxel less the scan's own) widened it
+            // and lowered its peak as (sigma / width)^3.
+            {
+                const double wu = w * vox, sm_um = 1.5 * scan;
+                const double s2 = std::max(0.25 * scan * scan, wu * wu - sm_um * sm_um - (vox * vox - scan * scan) / 12.0);
+                const double su = std::sqrt(s2);
+                rep.blobs.push_back({{(cx + 0.5) * s.x, (cy + 0.5) * s.y, (cz + 0.5) * s.z}, A * std::pow(wu / su, 3), su});
+            }
             const auto lo = [](double c, double r) { return static_cast<std::ptrdiff_t>(std::floor(c - r)); };
             const auto hi = [](double c, double r) { return static_cast<std::ptrdiff_t>(std::ceil(c + r)); };
             const double sx = s.x / vox, sy = s.y / vox, sz = s.z / vox;  // radii are in units of the smallest voxel

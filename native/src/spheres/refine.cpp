@@ -1,6 +1,7 @@
 // Sub-voxel refinement of beads against the gray image; the model is in
 // tomodem/spheres.hpp.
 #include <algorithm>
+#include <array>
 #include <exception>
 #include <cmath>
 #include <cstdint>
@@ -9,6 +10,7 @@
 #include <numeric>
 
 #include "core/rank_value.hpp"
+#include "splash_blob_fit.hpp"
 #include "tomodem/container_fit.hpp"
 #include "tomodem/eigen.hpp"
 #include "tomodem/normal_cdf.hpp"
@@ -31,6 +33,10 @@ struct Fit {
     double rms = 0;
     bool ok = false;
     bool coarse = false;  // a fit of the coarse round (RefineOptions::coarse), not refined at full resolution yet
+    bool beside_splashes = false;  // fitted beside splash blobs (RefineOptions::splashes)
+    // Those blobs as fitted: the next round starts from them.
+    std::array<BlobFit, 3> blobs{};
+    std::uint8_t n_blobs = 0;
 };
 
 // A shell's samples, one array per field (the model loop vectorises over them).
@@ -337,6 +343,24 @@ Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double
     return p;
 }
 
+// The gray value the bead's model leaves at samples idx of S (the
+// neighbours' included), in order.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+void residuals_at(const Shell& S, const Fit& f, bool fringe, const std::vector<std::uint32_t>& idx, double* out) {
+    const double A = f.bin - f.bout, fr = fringe ? f.f : 0.0;
+    const double *X = S.x.data(), *Y = S.y.data(), *Z = S.z.data(), *V = S.v.data(), *PN = S.PN.data(), *FN = S.FN.data();
+    const std::uint32_t* I = idx.data();
+    const std::size_t q = idx.size();
+#pragma omp simd
+    for (std::size_t u = 0; u < q; ++u) {
+        const std::uint32_t t = I[u];
+        const double dx = X[t] - f.c[0], dy = Y[t] - f.c[1], dz = Z[t] - f.c[2];
+        double P, F;
+        ball_PF(std::max(1e-9, std::sqrt(dx * dx + dy * dy + dz * dz)), f.R, f.s, P, F);
+        out[u] = V[t] - (f.bout + A * (P + PN[t]) + fr * F + FN[t]);
+    }
+}
+
 // Adds the neighbours' blurred glass fractions P and fringes f F to the
 // samples (each within its reach R + 6 s). Each neighbour visits only the
 // shell's rows its reach crosses (rows in slice order: a binary search finds
@@ -526,7 +550,7 @@ double first_shell_um(const RefineOptions& o, double voxel) {
 // One bead, one round: shells re-centred on the fit (see early below).
 template <class At>
 Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector<const Fit*>& nbrs, bool last,
-               bool use_mask = true, bool retry = true) {
+               bool use_mask = true, bool retry = true, bool use_blobs = true) {
     const RefineOptions& o = *job.opt;
     const double w0 = first_shell_um(o, job.voxel);
     // Samples within the margin of the wall are left out: the wall (far
@@ -582,6 +606,17 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
     // voxel) and takes half a shell too (`medium` at 1/2, seeds 1 / 2: the
     // run 1.12 -> 1.05 s, centre RMS 1.601 -> 1.599 / 1.476 -> 1.483 um).
     const std::size_t stride = early && (!refit || start.coarse) ? 2 : 1;
+    // Where the mask would apply, the splashes that reach the shell are
+    // fitted beside the bead instead (splash_blob_fit.hpp), three at most;
+    // if that fit fails, the mask as before.
+    std::vector<BlobFit> blobs;
+    if (refit && use_mask && use_blobs && o.excluded && o.splashes) {
+        if (start.n_blobs) blobs.assign(start.blobs.begin(), start.blobs.begin() + start.n_blobs);
+        else blobs = blobs_near(*o.splashes, start.c, start.R, w);
+        if (blobs.size() > start.blobs.size()) blobs.clear();
+    }
+    const bool modelled = !blobs.empty();
+    std::vector<double> fn_beads, resid;  // the neighbours' part of S.FN; the samples near the blobs, the bead's residual there
     for (int pass = 0; pass < 4; ++pass) {
         // The excluded voxels (splashes) are left out once the start is a
         // fit: from a detection that is a voxel or more off, half a shell
@@ -601,10 +636,10 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
         // centre and radius RMS). Half of every pass cost a bead, above.
         const std::size_t pass_stride = (!refit && !last && pass == 0) ? 2 : stride;
         auto S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, wall,
-                        refit && use_mask ? o.excluded : nullptr, &n_masked);
+                        refit && use_mask && !modelled ? o.excluded : nullptr, &n_masked);
         if (n_masked > 3 * S.size()) S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, wall, nullptr), n_masked = 0;
         if (S.size() < 50) return start;
-        if (pass == 0 && job.blur_um > 0 && (n_masked || (refit && blur_low(p)))) {
+        if (pass == 0 && job.blur_um > 0 && (n_masked || modelled || (refit && blur_low(p)))) {
             // The last fit saw the splash: its blur and fringe may have bent
             // to it (a 6 um blur for a 29 um one); start from the scanner's
             // blur, the fringe and levels follow from it (solve_levels).
@@ -612,7 +647,27 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
             p.f = 0;
         }
         masked = masked || n_masked;
+        if (modelled) {
+            fn_beads = S.FN;
+            add_blob_values(blobs, S.x.data(), S.y.data(), S.z.data(), S.size(), 1.0, S.FN.data());
+        }
         if (pass == 0) solve_levels(S, p, o.fringe);
+        if (modelled && pass == 0) {
+            // The blobs against what the fit so far and its neighbours leave,
+            // then the bead beside the blobs so fitted (once a round: the
+            // later passes move the bead by a fraction of a voxel).
+            const std::size_t n = S.size();
+            S.FN = fn_beads;
+            const std::vector<std::uint32_t> near = samples_near_blobs(blobs, S.x.data(), S.y.data(), S.z.data(), n);
+            const std::size_t q = near.size();
+            resid.resize(4 * q);
+            double *bx = resid.data(), *by = bx + q, *bz = by + q, *be = bz + q;
+            residuals_at(S, p, o.fringe, near, be);
+            for (std::size_t u = 0; u < q; ++u) bx[u] = S.x[near[u]], by[u] = S.y[near[u]], bz[u] = S.z[near[u]];
+            fit_blobs(blobs, bx, by, bz, be, q, job.voxel);
+            add_blob_values(blobs, S.x.data(), S.y.data(), S.z.data(), n, 1.0, S.FN.data());
+            solve_levels(S, p, o.fringe);
+        }
         const Fit before = p;
         p = levenberg_marquardt(S, p, o.fringe, 20, early ? 0.01 * job.voxel : 0.0);
         // A sphere that ran far out of reach of its start does not come
@@ -646,7 +701,8 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
     // What is left of a shell under a splash can let the blur run off (a
     // splash over a small bead): then the whole shell, splash and all.
     const bool blur_off = blur_low(p) || (job.blur_um > 0 && p.s > 1.5 * job.blur_um);
-    if (masked && (!plausible(p) || blur_off)) return refine_one(at, job, start, nbrs, last, false, retry);
+    if (modelled && (!plausible(p) || blur_off)) return refine_one(at, job, start, nbrs, last, true, retry, false);
+    if (masked && (!plausible(p) || blur_off)) return refine_one(at, job, start, nbrs, last, false, retry, false);
     const bool ok = plausible(p);
     if (!ok) {
         // A bad cut starts small and off its bead, and the fit can fail from
@@ -656,13 +712,16 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
         if (retry && job.median_R_um > 0 && start.R < 0.85 * job.median_R_um) {
             Fit wider = start;
             wider.R = job.median_R_um;
-            const Fit f = refine_one(at, job, wider, nbrs, last, use_mask, false);
+            const Fit f = refine_one(at, job, wider, nbrs, last, use_mask, false, use_blobs);
             if (f.ok && f.R > 0.75 * job.median_R_um) return f;
         }
         Fit f = start;
         f.ok = false;
         return f;
     }
+    p.beside_splashes = modelled;
+    p.n_blobs = static_cast<std::uint8_t>(blobs.size());
+    std::copy(blobs.begin(), blobs.end(), p.blobs.begin());
     return p;
 }
 
@@ -799,6 +858,7 @@ RefineReport finish(BeadList& beads, const std::vector<Fit>& start, const std::v
             continue;
         }
         ++rep.refined;
+        rep.beside_splashes += f.beside_splashes;
         rep.interior_level[b] = f.bin, rep.exterior_level[b] = f.bout;
         rep.blur_um[b] = f.s, rep.fringe_gray[b] = f.f;
         rep.mean_shift_um += std::hypot(f.c[0] - start[b].c[0], f.c[1] - start[b].c[1], f.c[2] - start[b].c[2]);

@@ -230,7 +230,10 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
             }
         }
         if (ro.initial_sigma_um < 0) ro.initial_sigma_um = 1.2 * std::min({src.spacing.x, src.spacing.y, src.spacing.z});
-        if (!ro.excluded && pre.splash_mask.size()) ro.excluded = &pre.splash_mask;
+        if (!ro.excluded && pre.splash_mask.size()) {
+            ro.excluded = &pre.splash_mask;
+            if (!ro.splashes && !pre.splash_blobs.empty()) ro.splashes = &pre.splash_blobs;
+        }
         if (!ro.rings && !pre.rings.offset.empty()) {
             ro.rings = &pre.rings;
             rep.ring_max_gray = pre.rings.max_abs();
@@ -473,7 +476,8 @@ nlohmann::json to_json(const RefineReport& r) {
             {"mean_shift_um", r.mean_shift_um}, {"mean_radius_change_um", r.mean_dr_um},
             {"mean_edge_sigma_um", r.mean_sigma_um}, {"mean_fringe_relative", r.mean_fringe},
             {"mean_contrast_gray", r.mean_contrast}, {"slabs_read", r.slabs_read},
-            {"coarse_kept", r.coarse_kept},           {"plate_cut", r.plate_cut}};
+            {"coarse_kept", r.coarse_kept},           {"plate_cut", r.plate_cut},
+            {"beside_splashes", r.beside_splashes}};
 }
 
 nlohmann::json to_json(const SegmentReport& r) {
