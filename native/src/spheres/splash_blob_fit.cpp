@@ -12,12 +12,18 @@ namespace tomodem {
 
 double BlobFit::reach_um() const { return a > 1.0 ? s * std::sqrt(2.0 * std::log(a)) : 0.0; }
 
+BlobFit blob_start(const SplashBlob& sb) {
+    BlobFit b;
+    for (int k = 0; k < 3; ++k) b.c[k] = sb.centre_um[k];
+    b.a = sb.amplitude_gray, b.s = sb.sigma_um;
+    b.origin = sb;
+    return b;
+}
+
 std::vector<BlobFit> blobs_near(const std::vector<SplashBlob>& splashes, const double c[3], double R, double w) {
     std::vector<BlobFit> out;
     for (const SplashBlob& sb : splashes) {
-        BlobFit b;
-        for (int k = 0; k < 3; ++k) b.c[k] = sb.centre_um[k];
-        b.a = sb.amplitude_gray, b.s = sb.sigma_um;
+        const BlobFit b = blob_start(sb);
         // Where it adds 2 gray, as the mask (splash_mask.cpp) paints it.
         if (b.a <= 2.0) continue;
         const double reach = b.s * std::sqrt(2.0 * std::log(b.a / 2.0));
@@ -109,7 +115,7 @@ std::vector<std::uint32_t> samples_near_blobs(const std::vector<BlobFit>& blobs,
 }
 
 bool fit_blobs(std::vector<BlobFit>& blobs, const double* X, const double* Y, const double* Z, const double* E,
-               std::size_t q, double voxel_um) {
+               std::size_t q, double voxel_um, bool warm) {
     const std::size_t m = blobs.size();
     if (m == 0 || q < 30 * m) return false;
     const std::vector<BlobFit> start = blobs;
@@ -129,16 +135,43 @@ bool fit_blobs(std::vector<BlobFit>& blobs, const double* X, const double* Y, co
     // Huber weights with the robust scale of the start's residuals (1.4826
     // x their median absolute value, from at most 2048 of them).
     blob_residuals(blobs, X, Y, Z, E, q, r.data(), J.data());
+    double scale = 1;
     {
         const std::size_t sub = (q + 2047) / 2048;
         std::vector<double> a;
         for (std::size_t u = 0; u < q; u += sub) a.push_back(std::abs(r[u]));
-        const double k = 2.0 * std::max(1e-9, 1.4826 * rank_value<16>(a.data(), a.size(), a.size() / 2));
+        scale = std::max(1e-9, 1.4826 * rank_value<16>(a.data(), a.size(), a.size() / 2));
+        const double k = 2.0 * scale;
         for (std::size_t u = 0; u < q; ++u) w[u] = std::abs(r[u]) <= k ? 1.0 : k / std::abs(r[u]);
     }
-    double c0 = cost(), lambda = 1e-3;
+    // A prior on each blob's centre (sd its starting width) and width (sd
+    // half of it), in units of the residuals' scale: a blob the shell samples
+    // only in part (its core inside the bead, beyond the shell) slid along
+    // the edge and widened into the bead's own misfit, out of the bounds
+    // below for a third of the blobs on `medium` and half at the paper's size.
+    auto prior_cost = [&](const std::vector<BlobFit>& B) {
+        double c = 0;
+        for (std::size_t k = 0; k < m; ++k) {
+            const SplashBlob& o = B[k].origin;
+            for (int a = 0; a < 3; ++a) c += std::pow((B[k].c[a] - o.centre_um[a]) / o.sigma_um, 2);
+            c += std::pow((B[k].s - o.sigma_um) / (0.5 * o.sigma_um), 2);
+        }
+        return scale * scale * c;
+    };
+    auto add_prior = [&]() {
+        for (std::size_t k = 0; k < m; ++k) {
+            const SplashBlob& o = blobs[k].origin;
+            const double ic = scale * scale / (o.sigma_um * o.sigma_um), is = 4.0 * ic;
+            const auto c = static_cast<Eigen::Index>(5 * k);
+            for (int a = 0; a < 3; ++a) H(c + a, c + a) += ic, g(c + a) -= ic * (blobs[k].c[a] - o.centre_um[a]);
+            H(c + 4, c + 4) += is, g(c + 4) -= is * (blobs[k].s - o.sigma_um);
+        }
+    };
+    double c0 = cost() + prior_cost(blobs), lambda = 1e-3;
     normal_equations();
+    add_prior();
     std::vector<double> r_trial(q);
+    bool stepped = false;  // the fit took a step
     for (int it = 0; it < 12; ++it) {
         bool improved = false;
         double step = 0, gain = 0;
@@ -158,7 +191,7 @@ bool fit_blobs(std::vector<BlobFit>& blobs, const double* X, const double* Y, co
             double c1 = 0;
             if (valid) {
                 blob_residuals(trial, X, Y, Z, E, q, r_trial.data(), nullptr);
-                c1 = weighted_dot(r_trial.data(), r_trial.data(), w.data(), q);
+                c1 = weighted_dot(r_trial.data(), r_trial.data(), w.data(), q) + prior_cost(trial);
             }
             if (!valid || !(c1 < c0)) {
                 lambda *= 4;
@@ -167,7 +200,7 @@ bool fit_blobs(std::vector<BlobFit>& blobs, const double* X, const double* Y, co
             gain = (c0 - c1) / c0;
             blobs = trial;
             lambda = std::max(1e-7, lambda / 3);
-            improved = true;
+            improved = stepped = true;
             for (std::size_t k = 0; k < m; ++k) {
                 const auto c = static_cast<Eigen::Index>(5 * k);
                 step = std::max(step, std::sqrt(d(c) * d(c) + d(c + 1) * d(c + 1) + d(c + 2) * d(c + 2)));
@@ -177,16 +210,20 @@ bool fit_blobs(std::vector<BlobFit>& blobs, const double* X, const double* Y, co
         // cost by a ten-thousandth.
         if (!improved || step < 0.05 * voxel_um || gain < 1e-4) break;
         blob_residuals(blobs, X, Y, Z, E, q, r.data(), J.data());
-        c0 = cost();
+        c0 = cost() + prior_cost(blobs);
         normal_equations();
+        add_prior();
     }
+    bool all = stepped || warm;
     for (std::size_t k = 0; k < m; ++k) {
-        const BlobFit &b = blobs[k], &s0 = start[k];
-        const double moved = std::hypot(b.c[0] - s0.c[0], b.c[1] - s0.c[1], b.c[2] - s0.c[2]);
-        const bool splash = b.a > 0 && b.s > voxel_um / 3 && b.s < 3.0 * s0.s && moved < 2.0 * s0.s + voxel_um;
-        if (!splash) blobs[k] = s0;
+        const BlobFit& b = blobs[k];
+        const SplashBlob& o = b.origin;
+        const double moved = std::hypot(b.c[0] - o.centre_um[0], b.c[1] - o.centre_um[1], b.c[2] - o.centre_um[2]);
+        const bool splash = b.a > o.amplitude_gray / 8 && b.a < 8 * o.amplitude_gray && b.s > voxel_um / 3 &&
+                            b.s < 3.0 * o.sigma_um && moved < 2.0 * o.sigma_um + voxel_um;
+        if (!splash) blobs[k] = start[k], all = false;
     }
-    return true;
+    return all;
 }
 
 }  // namespace tomodem

@@ -17,9 +17,13 @@ namespace tomodem {
 struct BlobFit {
     double c[3] = {0, 0, 0};  // um
     double a = 0, s = 1;      // gray, um
+    SplashBlob origin;        // the splash mask's estimate it started from (its bounds and prior)
     // How far out the blob still adds 1 gray (0 when it adds less anywhere).
     double reach_um() const;
 };
+
+// A fit that starts at splash sb.
+BlobFit blob_start(const SplashBlob& sb);
 
 // The blobs of `splashes` whose 1-gray reach crosses the shell of half-width
 // w um about the sphere (centre c, radius R), as fits to start from.
@@ -38,11 +42,15 @@ std::vector<std::uint32_t> samples_near_blobs(const std::vector<BlobFit>& blobs,
 
 // Fits the blobs (jointly, Huber-weighted Levenberg-Marquardt on centre,
 // amplitude and width) to residual e at the q samples (x, y, z) near them.
-// A blob whose fit leaves the bounds that make it a splash (amplitude above
-// 0, width between a third of a voxel and three times its start, centre
-// within two starting widths and a voxel of its start) keeps its start.
-// Returns false (blobs unchanged) with fewer than 30 samples a blob.
+// The fit holds a prior on each blob's centre (sd the origin's width) and
+// width (sd half of it). A blob whose fit leaves the bounds that make it
+// the splash of its origin (amplitude within a factor 8 of the origin's,
+// width between a third of a voxel and three times the origin's, centre
+// within two of its widths and a voxel of the origin's) keeps its start.
+// Returns whether every blob was fitted so (false, the blobs unchanged,
+// with fewer than 30 samples a blob, or when no step lowered the cost unless
+// the blobs are warm: an earlier fit's, which may be a minimum already).
 bool fit_blobs(std::vector<BlobFit>& blobs, const double* x, const double* y, const double* z, const double* e,
-               std::size_t q, double voxel_um);
+               std::size_t q, double voxel_um, bool warm = false);
 
 }  // namespace tomodem

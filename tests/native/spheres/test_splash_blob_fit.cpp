@@ -46,9 +46,7 @@ Samples blob_samples(const double at[3], double a, double s, double noise, doubl
 TEST(SplashBlobFit, RecoversABlobFromNoisyResiduals) {
     const double at[3] = {20.3, 19.6, 20.2};
     const Samples S = blob_samples(at, 50.0, 3.0, 14.0, 20.0, 9, 11);
-    std::vector<BlobFit> blobs(1);
-    blobs[0].c[0] = 21.1, blobs[0].c[1] = 19.0, blobs[0].c[2] = 20.6;
-    blobs[0].a = 35.0, blobs[0].s = 2.1;
+    std::vector<BlobFit> blobs{blob_start({{21.1, 19.0, 20.6}, 35.0, 2.1})};
     const auto near = samples_near_blobs(blobs, S.x.data(), S.y.data(), S.z.data(), S.x.size());
     ASSERT_GT(near.size(), 500u);
     Samples N;
@@ -64,29 +62,26 @@ TEST(SplashBlobFit, RecoversABlobFromNoisyResiduals) {
 TEST(SplashBlobFit, TooFewSamplesLeaveTheBlobsAsTheyWere) {
     const double at[3] = {5, 5, 5};
     const Samples S = blob_samples(at, 50.0, 2.0, 0.0, 5.0, 1, 1);  // 27 samples
-    std::vector<BlobFit> blobs(1);
-    blobs[0].c[0] = blobs[0].c[1] = blobs[0].c[2] = 5.5;
-    blobs[0].a = 30, blobs[0].s = 1.5;
+    std::vector<BlobFit> blobs{blob_start({{5.5, 5.5, 5.5}, 30.0, 1.5})};
     EXPECT_FALSE(fit_blobs(blobs, S.x.data(), S.y.data(), S.z.data(), S.e.data(), S.x.size(), 1.0));
     EXPECT_EQ(blobs[0].a, 30.0);
     EXPECT_EQ(blobs[0].c[0], 5.5);
 }
 
 // Residuals of noise alone: no blob to find. Whatever the fit does, the blob
-// it returns is a splash (positive, of a plausible width, near its start) or
-// its start, never a blob that ran off.
+// it returns is a splash (of its origin's amplitude within a factor 8, of a
+// plausible width, near its start) or its start, never a blob that ran off.
 TEST(SplashBlobFit, ABlobOnNoiseAloneStaysAPlausibleSplash) {
     const double at[3] = {0, 0, 0};
     const Samples S = blob_samples(at, 0.0, 1.0, 14.0, 20.0, 8, 5);
-    std::vector<BlobFit> blobs(1);
-    blobs[0].c[0] = blobs[0].c[1] = blobs[0].c[2] = 20.0;
-    blobs[0].a = 40, blobs[0].s = 2.5;
+    std::vector<BlobFit> blobs{blob_start({{20.0, 20.0, 20.0}, 40.0, 2.5})};
     const BlobFit start = blobs[0];
     fit_blobs(blobs, S.x.data(), S.y.data(), S.z.data(), S.e.data(), S.x.size(), 1.0);
     const BlobFit& b = blobs[0];
     const double moved = std::hypot(b.c[0] - start.c[0], b.c[1] - start.c[1], b.c[2] - start.c[2]);
     std::printf("blob on noise: amplitude %.2f width %.2f moved %.2f\n", b.a, b.s, moved);
-    EXPECT_GT(b.a, 0.0);
+    EXPECT_GT(b.a, 40.0 / 8);
+    EXPECT_LT(b.a, 40.0 * 8);
     EXPECT_GT(b.s, 1.0 / 3.0);
     EXPECT_LT(b.s, 3.0 * start.s);
     EXPECT_LT(moved, 2.0 * start.s + 1.0);
