@@ -616,7 +616,7 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
         if (blobs.size() > start.blobs.size()) blobs.clear();
     }
     bool modelled = !blobs.empty();
-    std::vector<double> resid;  // the samples near the blobs and the bead's residual there
+    std::vector<double> fn_neighbours, resid;  // the neighbours' part of S.FN; the samples near the blobs and the bead's residual there
     for (int pass = 0; pass < 4; ++pass) {
         // The excluded voxels (splashes) are left out once the start is a
         // fit: from a detection that is a voxel or more off, half a shell
@@ -637,25 +637,6 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
         const std::size_t pass_stride = (!refit && !last && pass == 0) ? 2 : stride;
         auto S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, wall,
                         refit && use_mask && !modelled ? o.excluded : nullptr, &n_masked);
-        if (modelled && pass == 0) {
-            // The blobs against what the last fit and the neighbours leave
-            // (once a round: the later passes move the bead by a fraction of
-            // a voxel). A blob the fit cannot place (a start from a coarse
-            // detection too far off, an ellipsoid's misfit taken for one) is
-            // not taken out: the mask as before (the paper's size detected at
-            // 1/4: unplaced blobs taken out moved an ellipsoid 0.75 -> 5.2 um).
-            const std::vector<std::uint32_t> near = samples_near_blobs(blobs, S.x.data(), S.y.data(), S.z.data(), S.size());
-            const std::size_t q = near.size();
-            resid.resize(4 * q);
-            double *bx = resid.data(), *by = bx + q, *bz = by + q, *be = bz + q;
-            residuals_at(S, p, o.fringe, near, be);
-            for (std::size_t u = 0; u < q; ++u) bx[u] = S.x[near[u]], by[u] = S.y[near[u]], bz[u] = S.z[near[u]];
-            if (!fit_blobs(blobs, bx, by, bz, be, q, job.voxel, start.n_blobs > 0)) {
-                modelled = false;
-                blobs.clear();
-                S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, wall, o.excluded, &n_masked);
-            }
-        }
         if (n_masked > 3 * S.size()) S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, wall, nullptr), n_masked = 0;
         if (S.size() < 50) return start;
         if (pass == 0 && job.blur_um > 0 && (n_masked || modelled || (refit && blur_low(p)))) {
@@ -666,8 +647,39 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
             p.f = 0;
         }
         masked = masked || n_masked;
-        if (modelled) add_blob_values(blobs, S.x.data(), S.y.data(), S.z.data(), S.size(), 1.0, S.FN.data());
+        if (modelled) {
+            if (pass == 0) fn_neighbours = S.FN;
+            add_blob_values(blobs, S.x.data(), S.y.data(), S.z.data(), S.size(), 1.0, S.FN.data());
+        }
         if (pass == 0) solve_levels(S, p, o.fringe);
+        if (modelled && pass == 0) {
+            // The blobs against what the fit so far (the blobs' start taken
+            // out) and the neighbours leave, then the bead beside the blobs
+            // so fitted (once a round: the later passes move the bead by a
+            // fraction of a voxel). A blob the fit cannot place (a start
+            // from a coarse detection too far off, an ellipsoid's misfit
+            // taken for one) is not taken out: the mask as before (the
+            // paper's size detected at 1/4: unplaced blobs taken out moved
+            // an ellipsoid 0.75 -> 5.2 um).
+            S.FN = fn_neighbours;
+            const std::vector<std::uint32_t> near = samples_near_blobs(blobs, S.x.data(), S.y.data(), S.z.data(), S.size());
+            const std::size_t q = near.size();
+            resid.resize(4 * q);
+            double *bx = resid.data(), *by = bx + q, *bz = by + q, *be = bz + q;
+            residuals_at(S, p, o.fringe, near, be);
+            for (std::size_t u = 0; u < q; ++u) bx[u] = S.x[near[u]], by[u] = S.y[near[u]], bz[u] = S.z[near[u]];
+            if (fit_blobs(blobs, bx, by, bz, be, q, job.voxel, start.n_blobs > 0)) {
+                add_blob_values(blobs, S.x.data(), S.y.data(), S.z.data(), S.size(), 1.0, S.FN.data());
+            } else {
+                modelled = false;
+                blobs.clear();
+                S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, wall, o.excluded, &n_masked);
+                if (n_masked > 3 * S.size()) S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, wall, nullptr), n_masked = 0;
+                if (S.size() < 50) return start;
+                masked = masked || n_masked;
+            }
+            solve_levels(S, p, o.fringe);
+        }
         const Fit before = p;
         p = levenberg_marquardt(S, p, o.fringe, 20, early ? 0.01 * job.voxel : 0.0);
         // A sphere that ran far out of reach of its start does not come
