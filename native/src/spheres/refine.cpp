@@ -614,6 +614,12 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
         if (start.n_blobs) blobs.assign(start.blobs.begin(), start.blobs.begin() + start.n_blobs);
         else blobs = blobs_near(*o.splashes, start.c, start.R, w);
         if (blobs.size() > start.blobs.size()) blobs.clear();
+        // Blobs over less than 6 % of the sphere cost the mask few samples
+        // and the fit beside them more time than it gains (`medium` at 1/2:
+        // 253 -> 106 beads fitted beside splashes, refinement 0.765 ->
+        // 0.711 s against 0.67 s with the mask alone; centre RMS 1.287 ->
+        // 1.291 um, at full scale 1.292 -> 1.302, `small` 1.046 -> 1.052).
+        if (!start.n_blobs && shell_share(blobs, start.c, start.R) < 0.06) blobs.clear();
     }
     bool modelled = !blobs.empty();
     std::vector<double> fn_neighbours, resid;  // the neighbours' part of S.FN; the samples near the blobs and the bead's residual there

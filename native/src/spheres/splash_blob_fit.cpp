@@ -33,6 +33,20 @@ std::vector<BlobFit> blobs_near(const std::vector<SplashBlob>& splashes, const d
     return out;
 }
 
+double shell_share(const std::vector<BlobFit>& blobs, const double c[3], double R) {
+    double share = 0;
+    for (const BlobFit& b : blobs) {
+        if (b.a <= 2.0) continue;
+        const double rho = b.s * std::sqrt(2.0 * std::log(b.a / 2.0));
+        const double d = std::hypot(b.c[0] - c[0], b.c[1] - c[1], b.c[2] - c[2]);
+        // The cap of the sphere of radius R within the ball of radius rho at
+        // distance d: its area over the sphere's, (rho^2 - (d - R)^2) / (4 R d).
+        if (d < 1e-9 * R) share += rho >= R ? 1.0 : 0.0;
+        else share += std::clamp((rho * rho - (d - R) * (d - R)) / (4.0 * R * d), 0.0, 1.0);
+    }
+    return share;
+}
+
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 void add_blob_values(const std::vector<BlobFit>& blobs, const double* x, const double* y, const double* z,
                      std::size_t n, double sign, double* out) {

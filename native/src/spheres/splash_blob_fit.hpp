@@ -29,6 +29,10 @@ BlobFit blob_start(const SplashBlob& sb);
 // w um about the sphere (centre c, radius R), as fits to start from.
 std::vector<BlobFit> blobs_near(const std::vector<SplashBlob>& splashes, const double c[3], double R, double w);
 
+// The share of the sphere (centre c, radius R) that the blobs' 2-gray balls
+// cover, as the mask would (summed over the blobs, each at most 1).
+double shell_share(const std::vector<BlobFit>& blobs, const double c[3], double R);
+
 // Adds sign x the blobs' values at the n samples (x, y, z) to out.
 void add_blob_values(const std::vector<BlobFit>& blobs, const double* x, const double* y, const double* z,
                      std::size_t n, double sign, double* out);

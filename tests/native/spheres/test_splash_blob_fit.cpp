@@ -98,6 +98,18 @@ TEST(SplashBlobFit, BlobsNearAShellAreThoseWhoseReachCrossesIt) {
     EXPECT_EQ(near[0].c[0], 10.0);
 }
 
+// A blob centred on the sphere covers the cap of its 2-gray radius rho:
+// pi rho^2 of the sphere's 4 pi R^2; one at the centre wider than the
+// sphere, all of it.
+TEST(SplashBlobFit, ShellShareIsTheCapTheBlobCovers) {
+    const double c[3] = {0, 0, 0};
+    const std::vector<BlobFit> on{blob_start({{10, 0, 0}, 50, 2})};
+    const double rho = 2 * std::sqrt(2 * std::log(25.0));
+    EXPECT_NEAR(shell_share(on, c, 10.0), rho * rho / 400.0, 1e-12);
+    EXPECT_EQ(shell_share({blob_start({{0, 0, 0}, 50, 20})}, c, 10.0), 1.0);
+    EXPECT_EQ(shell_share({blob_start({{30, 0, 0}, 50, 2})}, c, 10.0), 0.0);
+}
+
 // A bead of 8 voxels under a splash 70 gray high and 4.5 voxels wide (the
 // phantom's largest), its centre 2.3 voxels inside the bead's edge, as on
 // `small`'s bead 146: the mask covers most of the edge shell. Measured:
