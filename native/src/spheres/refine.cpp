@@ -362,7 +362,12 @@ void residuals_at(const Shell& S, const Fit& f, bool fringe, const std::vector<s
 }
 
 // Adds the neighbours' blurred glass fractions P and fringes f F to the
-// samples (each within its reach R + 6 s). Each neighbour visits only the
+// samples (each within its reach R + 4.5 s, where P is within 4e-6 of 0 and
+// F within 1e-4 of it, under a hundredth of a gray). 6 s before visited a
+// fifth more samples for the same fits: `medium` at 1/2 refinement 0.72 ->
+// 0.70 s, centre RMS to the third digit on `medium` and `small`, and the
+// paper size's spheres 0.0645 -> 0.0643 um; at 4 s 0.68 s but the paper
+// size's spheres 0.0658 um. Each neighbour visits only the
 // shell's rows its reach crosses (rows in slice order: a binary search finds
 // the slices); those within reach are listed first, so the model runs
 // (vectorised) on them alone.
@@ -371,7 +376,7 @@ void add_neighbours(Shell& S, const std::vector<const Fit*>& nbrs) {
     thread_local std::vector<std::uint32_t> idx;
     thread_local std::vector<double> d2s, P, F;  // squared distances of the listed samples, their P and F
     for (const Fit* nb : nbrs) {
-        const double reach = nb->R + 6 * nb->s;
+        const double reach = nb->R + 4.5 * nb->s;
         const double cx = nb->c[0], cy = nb->c[1], cz = nb->c[2], R = nb->R, s = nb->s, f = nb->f;
         const auto r0 = std::lower_bound(S.row_z.begin(), S.row_z.end(), cz - reach) - S.row_z.begin();
         const auto r1 = std::upper_bound(S.row_z.begin(), S.row_z.end(), cz + reach) - S.row_z.begin();
