@@ -88,6 +88,7 @@ struct SegmentReport {
     std::size_t recovered = 0;        // beads found in glass no detected bead covered (SegmentOptions::recover_missed)
     double ring_max_gray = 0;         // largest ring offset taken out before the refinement (0: none)
     std::size_t aspherical_fits = 0;  // beads flagged aspherical by their refined fit (flag_aspherical_fits)
+    std::size_t aspherical_sized = 0; // of those, sized by the volume and centroid of their glass (glass_volume)
     std::vector<StageRecord> stages;
     double wall_s = 0, peak_rss_mb = 0;
     double detection_radius_vox = 0;  // estimated bead radius in voxels at the detection scale

@@ -205,6 +205,7 @@ struct RefineOptions {
 struct RefineReport {
     std::size_t refined = 0, failed = 0;
     bool plate_cut = false;  // the plate's and the hole tube's margins were left out (RefineOptions::plate_known, fit_plate)
+    std::optional<Container> container;  // the container cut at: the options', its plate fitted with fit_plate
     double mean_shift_um = 0, mean_dr_um = 0;  // last round, refined beads
     double mean_sigma_um = 0, mean_fringe = 0, mean_contrast = 0;
     std::size_t slabs_read = 0;  // refine_beads_from_tiff: reads from the file (one slice each)
@@ -228,6 +229,37 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
 // file's calibration.
 RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spacing, BeadList& beads,
                                     const RefineOptions& options = {}, const Progress& progress = {});
+
+// A bead's edge as the refinement fitted it (RefineReport's per-bead levels).
+struct EdgeLevels {
+    double interior = 0, exterior = 0;  // gray inside and outside the edge
+    double blur_um = 0;                 // blur sigma
+};
+
+// The glass of one bead on a gray block (aspherical_volume.cpp says why):
+// block voxel (i, j, k) is image voxel origin + (i, j, k), the image frame
+// in um as the beads'. The glass fraction (v - exterior) / (interior -
+// exterior) of each voxel, the neighbours' blurred glass taken out, summed
+// first over the ball of reach_um about the bead's centre at the levels of
+// `edge`, which gives the bead's shape from its second moments; then the
+// bead's own levels within half its semi-axes and in the air about it; then
+// the sum over that ellipsoid widened by four blur widths and a voxel at
+// those levels: the volume, centroid and volume-equivalent radius. Voxels
+// at (x, y, z) um where cut(x, y, z) (the container's glass) are left out;
+// volume_um3 = 0 when there is no glass or no shape to measure, or when the
+// widened ellipsoid reaches the cut.
+struct GlassVolume {
+    double volume_um3 = 0, radius_um = 0;
+    std::array<double, 3> centroid_um{};
+    std::array<double, 3> semi_axes_um{};  // of the ellipsoid with the same second moments, ascending
+    std::size_t voxels = 0;                // in the widened ellipsoid
+    double interior = 0, exterior = 0;     // the bead's own levels, measured (gray)
+    std::size_t cut = 0;                   // voxels within the reach left out by the cut
+};
+GlassVolume glass_volume(const Volume<float>& block, const std::array<std::size_t, 3>& origin, const Bead& bead,
+                         const EdgeLevels& edge, double reach_um, const BeadList& neighbours,
+                         const std::vector<EdgeLevels>& neighbour_edges,
+                         const std::function<bool(double, double, double)>& cut = {});
 
 // The model profile P(rho) of a blurred ball, exposed for tests.
 double blurred_ball(double rho, double radius, double sigma);

@@ -1016,6 +1016,7 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
     RefineReport rep = finish(beads, start, cur, held_count(beads.size(), opt));
     rep.coarse_kept = coarse_kept;
     rep.plate_cut = job.plate;
+    rep.container = job.container;
     return rep;
 }
 
@@ -1135,6 +1136,7 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
     rep.slabs_read = slabs;
     rep.coarse_kept = coarse_kept;
     rep.plate_cut = job.plate;
+    rep.container = job.container;
     return rep;
 }
 

@@ -8,7 +8,9 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <unordered_map>
 
+#include "tomodem/bead_edit.hpp"
 #include "tomodem/distance.hpp"
 #include "tomodem/segment.hpp"
 #include "tomodem/resources.hpp"
@@ -44,7 +46,94 @@ struct Source {
     std::function<Volume<float>(int)> detection_volume;
     // Refinement at full resolution; `detection` is the K = 1 image when it exists.
     std::function<RefineReport(BeadList&, const RefineOptions&, const Volume<float>*, const Progress&)> refine;
+    // Full-resolution voxels [lo, hi] (inclusive, clipped to the image).
+    std::function<GrayBlock(std::array<std::ptrdiff_t, 3>, std::array<std::ptrdiff_t, 3>)> block;
 };
+
+// Beads flagged aspherical by their refined fit (those at `flagged`) take the
+// centroid and volume-equivalent radius of their glass (glass_volume) on a
+// full-resolution block, the container's glass (the wall, the plate below
+// and the hole tube, within four blur widths and a voxel) left out; a bead
+// whose glass reaches there keeps its fit, as does one whose measurement is
+// off the fit by more than a fifth of its radius in centre or radius.
+// Returns how many were taken.
+std::size_t size_aspherical_beads(BeadList& beads, const std::vector<std::size_t>& flagged,
+                                  const std::vector<EdgeLevels>& edges, const Source& src,
+                                  const std::optional<Container>& container, const RingLookup& rings,
+                                  const std::function<double(double)>& drift) {
+    std::size_t taken = 0;
+    const Spacing sp = src.spacing;
+    for (std::size_t b : flagged) {
+        const Bead& t = beads[b];
+        // An ellipsoid of the paper's aspect (up to 1.3) reaches 1.3 fitted radii.
+        const double reach = 1.35 * t.radius_um + 4.0 * edges[b].blur_um;
+        // The container's glass (the wall, the plate and the hole tube, as
+        // the refinement cuts them, with the edge's margin) is left out.
+        std::function<bool(double, double, double)> cut;
+        if (container) {
+            const Container c = *container;
+            const double m = 4.0 * edges[b].blur_um + std::min({sp.x, sp.y, sp.z});
+            cut = [c, m](double x, double y, double z) {
+                const Vec3 a = c.axis_point_um, u = c.axis_dir, bn = c.bottom_normal, h = c.hole_center();
+                const double e[3] = {x - a[0], y - a[1], z - a[2]}, f[3] = {x - h[0], y - h[1], z - h[2]};
+                const double along = e[0] * u[0] + e[1] * u[1] + e[2] * u[2];
+                const double height = f[0] * bn[0] + f[1] * bn[1] + f[2] * bn[2];
+                return e[0] * e[0] + e[1] * e[1] + e[2] * e[2] - along * along > (c.radius_um - m) * (c.radius_um - m) ||
+                       height < m;
+            };
+        }
+        BeadList nbrs;
+        std::vector<EdgeLevels> nbr_edges;
+        for (std::size_t o = 0; o < beads.size(); ++o) {
+            if (o == b || !(edges[o].interior > edges[o].exterior)) continue;
+            if (std::hypot(beads[o].centre_um[0] - t.centre_um[0], beads[o].centre_um[1] - t.centre_um[1],
+                           beads[o].centre_um[2] - t.centre_um[2]) < reach + beads[o].radius_um + 5.0 * edges[o].blur_um)
+                nbrs.push_back(beads[o]), nbr_edges.push_back(edges[o]);
+        }
+        // The bead's own levels are the misfit sphere's (on the paper size's
+        // ellipsoids 3-11 gray of contrast for the scanner's 15, the air
+        // level 8 gray high): its neighbours' median levels and blur, fitted
+        // where a sphere fits (and at its height, under the z drift).
+        if (nbrs.size() < 3) continue;
+        auto median = [&](double EdgeLevels::*field) {
+            std::vector<double> v;
+            for (const EdgeLevels& n : nbr_edges) v.push_back(n.*field);
+            std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+            return v[v.size() / 2];
+        };
+        // Each neighbour's levels brought to the bead's height, and the block's
+        // gray values to it slice by slice, along the z drift (the per-slice
+        // threshold's): over the 600 um of a paper-size bead it moved one
+        // ellipsoid's centroid 1.6 um up.
+        for (std::size_t n = 0; n < nbrs.size(); ++n) {
+            const double d = drift(nbrs[n].centre_um[2]) - drift(t.centre_um[2]);
+            nbr_edges[n].interior -= d, nbr_edges[n].exterior -= d;
+        }
+        const EdgeLevels e{median(&EdgeLevels::interior), median(&EdgeLevels::exterior), median(&EdgeLevels::blur_um)};
+        std::array<std::ptrdiff_t, 3> lo, hi;
+        const double step[3] = {sp.x, sp.y, sp.z};
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = static_cast<std::ptrdiff_t>(std::floor((t.centre_um[k] - reach) / step[k]));
+            hi[k] = static_cast<std::ptrdiff_t>(std::ceil((t.centre_um[k] + reach) / step[k]));
+        }
+        GrayBlock g = src.block(lo, hi);
+        for (std::size_t k = 0; k < g.gray.nz(); ++k) {
+            const auto d = static_cast<float>(drift((double(g.origin[2] + k) + 0.5) * sp.z) - drift(t.centre_um[2]));
+            for (std::size_t j = 0; j < g.gray.ny(); ++j)
+                for (std::size_t i = 0; i < g.gray.nx(); ++i)  // and the refinement's ring correction
+                    g.gray(i, j, k) -= d + (rings.empty() ? 0.0f : rings.at(g.origin[0] + i, g.origin[1] + j, g.origin[2] + k));
+        }
+        const GlassVolume v = glass_volume(g.gray, g.origin, t, e, reach, nbrs, nbr_edges, cut);
+        const double moved = std::hypot(v.centroid_um[0] - t.centre_um[0], v.centroid_um[1] - t.centre_um[1],
+                                        v.centroid_um[2] - t.centre_um[2]);
+        if (!(v.volume_um3 > 0) || std::abs(v.radius_um - t.radius_um) > 0.2 * t.radius_um || moved > 0.2 * t.radius_um)
+            continue;
+        beads[b].centre_um = v.centroid_um;
+        beads[b].radius_um = v.radius_um;
+        ++taken;
+    }
+    return taken;
+}
 
 class StageClock {
 public:
@@ -254,13 +343,49 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
         clock.done("recover_missed");
     }
     coarse_gray = Volume<float>();
+    // Each bead's fitted edge by id (drop_splashes below reorders the list).
+    std::unordered_map<std::int64_t, EdgeLevels> edge_of;
+    if (rep.refined)
+        for (std::size_t b = 0; b < res.beads.size() && b < rep.refine.interior_level.size(); ++b)
+            if (std::isfinite(rep.refine.interior_level[b]))
+                edge_of[res.beads[b].id] = {rep.refine.interior_level[b], rep.refine.exterior_level[b], rep.refine.blur_um[b]};
     if (opt.keep_stages) res.splash_mask = std::move(pre.splash_mask);
     else pre.binary = Volume<uint8_t>();
     if (rep.refined) {
         rep.splashes_dropped = drop_splashes(res.beads, rep.refine, pre.report.levels.glass_level,
                                              pre.report.levels.void_level);
     }
-    if (rep.refined) rep.aspherical_fits = flag_aspherical_fits(res.beads, full_vox);
+    if (rep.refined) {
+        std::vector<uint8_t> was_auto(res.beads.size());
+        for (std::size_t b = 0; b < res.beads.size(); ++b) was_auto[b] = res.beads[b].status == BeadStatus::Auto;
+        rep.aspherical_fits = flag_aspherical_fits(res.beads, full_vox);
+        std::vector<std::size_t> flagged;
+        for (std::size_t b = 0; b < res.beads.size(); ++b)
+            if (was_auto[b] && res.beads[b].status == BeadStatus::Flagged) flagged.push_back(b);
+        if (!flagged.empty() && src.block) {
+            std::vector<EdgeLevels> edges(res.beads.size());
+            for (std::size_t b = 0; b < res.beads.size(); ++b) {
+                const auto it = edge_of.find(res.beads[b].id);
+                if (it != edge_of.end()) edges[b] = it->second;
+            }
+            const RingLookup rings = ro.rings ? RingLookup(*ro.rings, src.dims, src.spacing) : RingLookup();
+            // The z drift: the per-slice threshold of the detection, by height.
+            const std::vector<double>& thr = pre.report.threshold_per_slice;
+            const double det_z = rep.detection_dims.nz ? src.spacing.z * double(src.dims.nz) / double(rep.detection_dims.nz) : 0;
+            auto drift = [&](double z_um) {
+                if (thr.empty() || !(det_z > 0)) return 0.0;
+                const double k = std::clamp(z_um / det_z - 0.5, 0.0, double(thr.size() - 1));
+                const auto k0 = static_cast<std::size_t>(k);
+                const std::size_t k1 = std::min(k0 + 1, thr.size() - 1);
+                const double v = thr[k0] + (k - double(k0)) * (thr[k1] - thr[k0]);
+                return std::isfinite(v) ? v : 0.0;
+            };
+            rep.aspherical_sized = size_aspherical_beads(res.beads, flagged, edges, src,
+                                                         rep.refine.plate_cut ? rep.refine.container : std::nullopt, rings,
+                                                         drift);
+            clock.done("aspherical_volume");
+        }
+    }
     rep.overlap_dropped = drop_overlapping_beads(res.beads, opt.max_overlap);
     if ((rep.overlap_dropped || rep.splashes_dropped) && res.labels.size()) {
         std::vector<std::uint32_t> to(fitted + 1, 0);
@@ -334,6 +459,9 @@ SegmentResult segment_file(const std::string& path, const SegmentOptions& opt, c
         if (full) return refine_beads(*full, beads, ro, p);
         return refine_beads_from_tiff(path, sp, beads, ro, p);
     };
+    src.block = [reader, sp](std::array<std::ptrdiff_t, 3> lo, std::array<std::ptrdiff_t, 3> hi) {
+        return read_gray_block(*reader, sp, lo, hi);
+    };
     SegmentResult r = run(src, opt, progress);
     r.report.input = path;
     r.report.spacing_source = spacing_source;
@@ -357,6 +485,21 @@ SegmentResult segment_volume(const Volume<T>& gray, const SegmentOptions& opt, c
         Volume<T> g = gray;
         g.set_spacing(sp);
         return refine_beads(g, beads, ro, p);
+    };
+    src.block = [&gray, sp](std::array<std::ptrdiff_t, 3> lo, std::array<std::ptrdiff_t, 3> hi) {
+        GrayBlock g;
+        for (int k = 0; k < 3; ++k) {
+            const std::size_t n = k == 0 ? gray.nx() : k == 1 ? gray.ny() : gray.nz();
+            lo[k] = std::clamp<std::ptrdiff_t>(lo[k], 0, std::ptrdiff_t(n) - 1);
+            hi[k] = std::clamp<std::ptrdiff_t>(hi[k], lo[k], std::ptrdiff_t(n) - 1);
+            g.origin[k] = std::size_t(lo[k]);
+        }
+        g.gray = Volume<float>(Dims{std::size_t(hi[0] - lo[0] + 1), std::size_t(hi[1] - lo[1] + 1), std::size_t(hi[2] - lo[2] + 1)}, sp);
+        for (std::size_t k = 0; k < g.gray.nz(); ++k)
+            for (std::size_t j = 0; j < g.gray.ny(); ++j)
+                for (std::size_t i = 0; i < g.gray.nx(); ++i)
+                    g.gray(i, j, k) = static_cast<float>(gray(g.origin[0] + i, g.origin[1] + j, g.origin[2] + k));
+        return g;
     };
     SegmentResult r = run(src, opt, progress);
     r.report.input = "(memory)";
@@ -498,6 +641,7 @@ nlohmann::json to_json(const SegmentReport& r) {
     j["counts"]["dropped_overlapping"] = r.overlap_dropped;
     j["counts"]["recovered"] = r.recovered;
     j["counts"]["flagged_aspherical_fit"] = r.aspherical_fits;
+    j["counts"]["aspherical_sized_by_volume"] = r.aspherical_sized;
     j["counts"]["dropped_splashes"] = r.splashes_dropped;
     j["refined"] = r.refined;
     if (r.refined) j["refine"] = to_json(r.refine);
