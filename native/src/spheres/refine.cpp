@@ -1,7 +1,6 @@
 // Sub-voxel refinement of beads against the gray image; the model is in
 // tomodem/spheres.hpp.
 #include <algorithm>
-#include <array>
 #include <exception>
 #include <cmath>
 #include <cstdint>
@@ -34,9 +33,6 @@ struct Fit {
     bool ok = false;
     bool coarse = false;  // a fit of the coarse round (RefineOptions::coarse), not refined at full resolution yet
     bool beside_splashes = false;  // fitted beside splash blobs (RefineOptions::splashes)
-    // Those blobs as fitted: the next round starts from them.
-    std::array<BlobFit, 3> blobs{};
-    std::uint8_t n_blobs = 0;
 };
 
 // A shell's samples, one array per field (the model loop vectorises over them).
@@ -611,20 +607,23 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
     // voxel) and takes half a shell too (`medium` at 1/2, seeds 1 / 2: the
     // run 1.12 -> 1.05 s, centre RMS 1.601 -> 1.599 / 1.476 -> 1.483 um).
     const std::size_t stride = early && (!refit || start.coarse) ? 2 : 1;
-    // Where the mask would apply, the splashes that reach the shell are
-    // fitted beside the bead instead (splash_blob_fit.hpp), three at most;
-    // if that fit fails, the mask as before.
+    // Where the mask would apply in the last round, the splashes that reach
+    // the shell are fitted beside the bead instead (splash_blob_fit.hpp),
+    // three at most; if that fit fails, the mask as before. The middle round
+    // only places the bead for the last, and the mask serves it (with the
+    // blobs in both rounds: refinement of `medium` at 1/2 0.677 -> 0.698 s,
+    // centre RMS 1.296 -> 1.291 um, at full scale 1.304 -> 1.302, seed 2
+    // 1.333 -> 1.329, `small` the same).
     std::vector<BlobFit> blobs;
-    if (refit && use_mask && use_blobs && o.excluded && o.splashes) {
-        if (start.n_blobs) blobs.assign(start.blobs.begin(), start.blobs.begin() + start.n_blobs);
-        else blobs = blobs_near(*o.splashes, start.c, start.R, w);
-        if (blobs.size() > start.blobs.size()) blobs.clear();
+    if (refit && last && use_mask && use_blobs && o.excluded && o.splashes) {
+        blobs = blobs_near(*o.splashes, start.c, start.R, w);
+        if (blobs.size() > 3) blobs.clear();
         // Blobs over less than 6 % of the sphere cost the mask few samples
         // and the fit beside them more time than it gains (`medium` at 1/2:
         // 253 -> 106 beads fitted beside splashes, refinement 0.765 ->
         // 0.711 s against 0.67 s with the mask alone; centre RMS 1.287 ->
         // 1.291 um, at full scale 1.292 -> 1.302, `small` 1.046 -> 1.052).
-        if (!start.n_blobs && shell_share(blobs, start.c, start.R) < 0.06) blobs.clear();
+        if (shell_share(blobs, start.c, start.R) < 0.06) blobs.clear();
     }
     bool modelled = !blobs.empty();
     std::vector<double> fn_neighbours, resid;  // the neighbours' part of S.FN; the samples near the blobs and the bead's residual there
@@ -666,7 +665,7 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
         if (modelled && pass == 0) {
             // The blobs against what the fit so far (the blobs' start taken
             // out) and the neighbours leave, then the bead beside the blobs
-            // so fitted (once a round: the later passes move the bead by a
+            // so fitted (once, in the first pass: the later ones move the bead by a
             // fraction of a voxel). A blob the fit cannot place (a start
             // from a coarse detection too far off, an ellipsoid's misfit
             // taken for one) is not taken out: the mask as before (the
@@ -679,7 +678,7 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
             double *bx = resid.data(), *by = bx + q, *bz = by + q, *be = bz + q;
             residuals_at(S, p, o.fringe, near, be);
             for (std::size_t u = 0; u < q; ++u) bx[u] = S.x[near[u]], by[u] = S.y[near[u]], bz[u] = S.z[near[u]];
-            if (fit_blobs(blobs, bx, by, bz, be, q, job.voxel, start.n_blobs > 0)) {
+            if (fit_blobs(blobs, bx, by, bz, be, q, job.voxel)) {
                 add_blob_values(blobs, S.x.data(), S.y.data(), S.z.data(), S.size(), 1.0, S.FN.data());
             } else {
                 modelled = false;
@@ -743,8 +742,6 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
         return f;
     }
     p.beside_splashes = modelled;
-    p.n_blobs = static_cast<std::uint8_t>(blobs.size());
-    std::copy(blobs.begin(), blobs.end(), p.blobs.begin());
     return p;
 }
 

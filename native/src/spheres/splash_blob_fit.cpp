@@ -129,7 +129,7 @@ std::vector<std::uint32_t> samples_near_blobs(const std::vector<BlobFit>& blobs,
 }
 
 bool fit_blobs(std::vector<BlobFit>& blobs, const double* X, const double* Y, const double* Z, const double* E,
-               std::size_t q, double voxel_um, bool warm) {
+               std::size_t q, double voxel_um) {
     const std::size_t m = blobs.size();
     if (m == 0 || q < 30 * m) return false;
     const std::vector<BlobFit> start = blobs;
@@ -228,7 +228,7 @@ bool fit_blobs(std::vector<BlobFit>& blobs, const double* X, const double* Y, co
         normal_equations();
         add_prior();
     }
-    bool all = stepped || warm;
+    bool all = stepped;
     for (std::size_t k = 0; k < m; ++k) {
         const BlobFit& b = blobs[k];
         const SplashBlob& o = b.origin;

@@ -52,9 +52,8 @@ std::vector<std::uint32_t> samples_near_blobs(const std::vector<BlobFit>& blobs,
 // width between a third of a voxel and three times the origin's, centre
 // within two of its widths and a voxel of the origin's) keeps its start.
 // Returns whether every blob was fitted so (false, the blobs unchanged,
-// with fewer than 30 samples a blob, or when no step lowered the cost unless
-// the blobs are warm: an earlier fit's, which may be a minimum already).
+// with fewer than 30 samples a blob, or when no step lowered the cost).
 bool fit_blobs(std::vector<BlobFit>& blobs, const double* x, const double* y, const double* z, const double* e,
-               std::size_t q, double voxel_um, bool warm = false);
+               std::size_t q, double voxel_um);
 
 }  // namespace tomodem
