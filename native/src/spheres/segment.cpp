@@ -54,8 +54,9 @@ struct Source {
 // centroid and volume-equivalent radius of their glass (glass_volume) on a
 // full-resolution block, the container's glass (the wall, the plate below
 // and the hole tube, within four blur widths and a voxel) left out; a bead
-// whose glass reaches there keeps its fit, as does one whose measurement is
-// off the fit by more than a fifth of its radius in centre or radius.
+// whose glass reaches there keeps its fit, as does one the image border
+// cuts or whose measurement is off the fit by more than a fifth of its
+// radius in centre or radius.
 // Returns how many were taken.
 std::size_t size_aspherical_beads(BeadList& beads, const std::vector<std::size_t>& flagged,
                                   const std::vector<EdgeLevels>& edges, const Source& src,
@@ -116,6 +117,11 @@ std::size_t size_aspherical_beads(BeadList& beads, const std::vector<std::size_t
             lo[k] = static_cast<std::ptrdiff_t>(std::floor((t.centre_um[k] - reach) / step[k]));
             hi[k] = static_cast<std::ptrdiff_t>(std::ceil((t.centre_um[k] + reach) / step[k]));
         }
+        // A bead the image border cuts keeps its fit: its moments would be a part's.
+        const std::size_t n[3] = {src.dims.nx, src.dims.ny, src.dims.nz};
+        if (lo[0] < 0 || lo[1] < 0 || lo[2] < 0 || hi[0] >= std::ptrdiff_t(n[0]) || hi[1] >= std::ptrdiff_t(n[1]) ||
+            hi[2] >= std::ptrdiff_t(n[2]))
+            continue;
         GrayBlock g = src.block(lo, hi);
         for (std::size_t k = 0; k < g.gray.nz(); ++k) {
             const auto d = static_cast<float>(drift((double(g.origin[2] + k) + 0.5) * sp.z) - drift(t.centre_um[2]));
