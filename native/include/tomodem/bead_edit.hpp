@@ -56,8 +56,9 @@ struct GrayBlock {
 // few slices at a time, as float with the given spacing.
 GrayBlock read_gray_block(TiffSlabReader& reader, const Spacing& spacing, std::array<std::ptrdiff_t, 3> lo,
                           std::array<std::ptrdiff_t, 3> hi);
-// The same box cut from a volume in memory.
-GrayBlock crop_gray_block(const Volume<float>& gray, std::array<std::ptrdiff_t, 3> lo, std::array<std::ptrdiff_t, 3> hi);
+// The same box cut from a volume in memory (8-bit, 16-bit or float).
+template <class T>
+GrayBlock crop_gray_block(const Volume<T>& gray, std::array<std::ptrdiff_t, 3> lo, std::array<std::ptrdiff_t, 3> hi);
 
 struct SplitOptions {
     double block_radii = 2.2;          // block half-size in bead radii (+ 6 voxels)

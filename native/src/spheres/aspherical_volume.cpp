@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <numbers>
 
 #include "tomodem/eigen.hpp"
@@ -27,31 +28,47 @@ GlassVolume glass_volume(const Volume<float>& block, const std::array<std::size_
     const Spacing sp = block.spacing();
     if (!(edge.interior > edge.exterior) || !(reach_um > 0) || block.size() == 0) return g;
     const double cell = sp.x * sp.y * sp.z, voxel = std::min({sp.x, sp.y, sp.z});
-    // Calls visit(r, v, others) for every voxel within the reach: r its
-    // position from the bead's centre, v its gray value, others the
-    // neighbours' blurred glass fraction there.
+    // The neighbours' blurred glass fraction at every voxel within the reach
+    // and not cut, once for the three passes below (NaN: not visited).
+    Volume<float> others_at(block.dims(), sp, std::numeric_limits<float>::quiet_NaN());
+    for (std::size_t k = 0; k < block.nz(); ++k) {
+        const double z = (double(origin[2] + k) + 0.5) * sp.z;
+        for (std::size_t j = 0; j < block.ny(); ++j) {
+            const double y = (double(origin[1] + j) + 0.5) * sp.y;
+            for (std::size_t i = 0; i < block.nx(); ++i) {
+                const double x = (double(origin[0] + i) + 0.5) * sp.x;
+                const double dx = x - bead.centre_um[0], dy = y - bead.centre_um[1], dz = z - bead.centre_um[2];
+                if (dx * dx + dy * dy + dz * dz > reach_um * reach_um) continue;
+                if (cut && cut(x, y, z)) {
+                    ++g.cut;
+                    continue;
+                }
+                double others = 0;
+                for (std::size_t n = 0; n < neighbours.size(); ++n) {
+                    const Bead& o = neighbours[n];
+                    const double rho = std::hypot(x - o.centre_um[0], y - o.centre_um[1], z - o.centre_um[2]);
+                    const double s = neighbour_edges[n].blur_um > 0 ? neighbour_edges[n].blur_um : edge.blur_um;
+                    if (rho < o.radius_um + 5.0 * s) others += blurred_ball(rho, o.radius_um, s);
+                }
+                others_at(i, j, k) = static_cast<float>(others);
+            }
+        }
+    }
+    // Calls visit(r, v, others) for every voxel within the reach and not
+    // cut: r its position from the bead's centre, v its gray value, others
+    // the neighbours' glass fraction there.
     auto each_voxel = [&](auto visit) {
         for (std::size_t k = 0; k < block.nz(); ++k) {
             const double z = (double(origin[2] + k) + 0.5) * sp.z;
             for (std::size_t j = 0; j < block.ny(); ++j) {
                 const double y = (double(origin[1] + j) + 0.5) * sp.y;
                 const float* row = block.data() + block.index(0, j, k);
+                const float* oth = others_at.data() + others_at.index(0, j, k);
                 for (std::size_t i = 0; i < block.nx(); ++i) {
+                    if (std::isnan(oth[i])) continue;
                     const double x = (double(origin[0] + i) + 0.5) * sp.x;
-                    const Eigen::Vector3d r(x - bead.centre_um[0], y - bead.centre_um[1], z - bead.centre_um[2]);
-                    if (r.squaredNorm() > reach_um * reach_um) continue;
-                    if (cut && cut(x, y, z)) {
-                        ++g.cut;
-                        continue;
-                    }
-                    double others = 0;
-                    for (std::size_t n = 0; n < neighbours.size(); ++n) {
-                        const Bead& o = neighbours[n];
-                        const double rho = std::hypot(x - o.centre_um[0], y - o.centre_um[1], z - o.centre_um[2]);
-                        const double s = neighbour_edges[n].blur_um > 0 ? neighbour_edges[n].blur_um : edge.blur_um;
-                        if (rho < o.radius_um + 5.0 * s) others += blurred_ball(rho, o.radius_um, s);
-                    }
-                    visit(r, double(row[i]), others);
+                    visit(Eigen::Vector3d(x - bead.centre_um[0], y - bead.centre_um[1], z - bead.centre_um[2]),
+                          double(row[i]), double(oth[i]));
                 }
             }
         }
@@ -104,7 +121,6 @@ GlassVolume glass_volume(const Volume<float>& block, const std::array<std::size_
     // error, not the ball's one and a half.
     // The widened ellipsoid must lie clear of the cut (the container's glass).
     Sums shape;
-    g.cut = 0;
     bool clear = true;
     for (std::size_t k = 0; k < block.nz() && clear; k += 2)
         for (std::size_t j = 0; j < block.ny() && clear; j += 2)

@@ -276,18 +276,22 @@ GrayBlock read_gray_block(TiffSlabReader& reader, const Spacing& spacing, std::a
     return g;
 }
 
-GrayBlock crop_gray_block(const Volume<float>& gray, std::array<std::ptrdiff_t, 3> lo, std::array<std::ptrdiff_t, 3> hi) {
+template <class T>
+GrayBlock crop_gray_block(const Volume<T>& gray, std::array<std::ptrdiff_t, 3> lo, std::array<std::ptrdiff_t, 3> hi) {
     const auto [a, b] = clamp_block(gray.dims(), lo, hi);
     GrayBlock g;
     g.origin = a;
     g.gray = Volume<float>(Dims{b[0] - a[0] + 1, b[1] - a[1] + 1, b[2] - a[2] + 1}, gray.spacing(), 0.0f);
     for (std::size_t k = a[2]; k <= b[2]; ++k)
         for (std::size_t j = a[1]; j <= b[1]; ++j) {
-            const float* row = gray.data() + gray.index(a[0], j, k);
+            const T* row = gray.data() + gray.index(a[0], j, k);
             std::copy(row, row + g.gray.nx(), g.gray.data() + g.gray.index(0, j - a[1], k - a[2]));
         }
     return g;
 }
+template GrayBlock crop_gray_block(const Volume<uint8_t>&, std::array<std::ptrdiff_t, 3>, std::array<std::ptrdiff_t, 3>);
+template GrayBlock crop_gray_block(const Volume<uint16_t>&, std::array<std::ptrdiff_t, 3>, std::array<std::ptrdiff_t, 3>);
+template GrayBlock crop_gray_block(const Volume<float>&, std::array<std::ptrdiff_t, 3>, std::array<std::ptrdiff_t, 3>);
 
 Box split_block_box(const Bead& b, const Spacing& s, const SplitOptions& o) {
     return box_about(b, s, o.block_radii * b.radius_um + 6 * min_spacing(s));

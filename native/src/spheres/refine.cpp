@@ -10,6 +10,7 @@
 
 #include "core/rank_value.hpp"
 #include "splash_blob_fit.hpp"
+#include "wall_cut.hpp"
 #include "tomodem/container_fit.hpp"
 #include "tomodem/eigen.hpp"
 #include "tomodem/normal_cdf.hpp"
@@ -426,29 +427,6 @@ struct MaskRow {
     }
 };
 
-// The samples the container's glass blurs into: beyond the cylinder's radius
-// less the margin and, where the bottom plate and hole are known, within the
-// margin above the plate or of the hole tube's wall.
-struct WallCut {
-    Vec3 a{}, u{}, bn{}, hc{};
-    double R = 0, hole_R = 0, margin = 0;
-    bool plate = false;
-    WallCut(const Container& c, double margin_um, bool plate_known)
-        : a(c.axis_point_um), u(c.axis_dir), bn(c.bottom_normal), hc(c.hole_center()), R(c.radius_um - margin_um),
-          hole_R(c.hole_radius_um - margin_um), margin(margin_um), plate(plate_known) {}
-    bool excluded(double x, double y, double z) const {
-        const double e[3] = {x - a[0], y - a[1], z - a[2]};
-        const double t = e[0] * u[0] + e[1] * u[1] + e[2] * u[2];
-        if (R <= 0 || e[0] * e[0] + e[1] * e[1] + e[2] * e[2] - t * t > R * R) return true;
-        if (!plate) return false;
-        const double f[3] = {x - hc[0], y - hc[1], z - hc[2]};
-        const double h = f[0] * bn[0] + f[1] * bn[1] + f[2] * bn[2];  // height over the plate (hc lies on it)
-        if (h >= margin) return false;
-        // Below the plate's margin only the hole is open, less the tube's margin.
-        return hole_R <= 0 || f[0] * f[0] + f[1] * f[1] + f[2] * f[2] - h * h > hole_R * hole_R;
-    }
-};
-
 // Collects the shell samples of bead b (fit p) through at(i, j, k).
 template <class At>
 Shell gather(const At& at, const Geometry& G, const Fit& p, double w, std::size_t max_samples, std::size_t min_stride,
@@ -645,9 +623,14 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
         // -> 1.351; the paper's size: refinement 10.3 -> 9.2 s, the same
         // centre and radius RMS). Half of every pass cost a bead, above.
         const std::size_t pass_stride = (!refit && !last && pass == 0) ? 2 : stride;
-        auto S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, wall,
-                        refit && use_mask && !modelled ? o.excluded : nullptr, &n_masked);
-        if (n_masked > 3 * S.size()) S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, wall, nullptr), n_masked = 0;
+        // The shell with the mask, or whole where the mask would take three quarters.
+        auto shell = [&](const Volume<uint8_t>* mask) {
+            n_masked = 0;
+            Shell s = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, wall, mask, &n_masked);
+            if (n_masked > 3 * s.size()) s = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, wall, nullptr), n_masked = 0;
+            return s;
+        };
+        auto S = shell(refit && use_mask && !modelled ? o.excluded : nullptr);
         if (S.size() < 50) return start;
         if (pass == 0 && job.blur_um > 0 && (n_masked || modelled || (refit && blur_low(p)))) {
             // The last fit saw the splash: its blur and fringe may have bent
@@ -683,8 +666,7 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
             } else {
                 modelled = false;
                 blobs.clear();
-                S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, wall, o.excluded, &n_masked);
-                if (n_masked > 3 * S.size()) S = gather(at, job.G, p, w, o.max_samples, pass_stride, nbrs, wall, nullptr), n_masked = 0;
+                S = shell(o.excluded);
                 if (S.size() < 50) return start;
                 masked = masked || n_masked;
             }

@@ -14,6 +14,7 @@
 #include "tomodem/distance.hpp"
 #include "tomodem/segment.hpp"
 #include "tomodem/resources.hpp"
+#include "wall_cut.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -72,16 +73,8 @@ std::size_t size_aspherical_beads(BeadList& beads, const std::vector<std::size_t
         // the refinement cuts them, with the edge's margin) is left out.
         std::function<bool(double, double, double)> cut;
         if (container) {
-            const Container c = *container;
-            const double m = 4.0 * edges[b].blur_um + std::min({sp.x, sp.y, sp.z});
-            cut = [c, m](double x, double y, double z) {
-                const Vec3 a = c.axis_point_um, u = c.axis_dir, bn = c.bottom_normal, h = c.hole_center();
-                const double e[3] = {x - a[0], y - a[1], z - a[2]}, f[3] = {x - h[0], y - h[1], z - h[2]};
-                const double along = e[0] * u[0] + e[1] * u[1] + e[2] * u[2];
-                const double height = f[0] * bn[0] + f[1] * bn[1] + f[2] * bn[2];
-                return e[0] * e[0] + e[1] * e[1] + e[2] * e[2] - along * along > (c.radius_um - m) * (c.radius_um - m) ||
-                       height < m;
-            };
+            const WallCut wall(*container, 4.0 * edges[b].blur_um + std::min({sp.x, sp.y, sp.z}), true);
+            cut = [wall](double x, double y, double z) { return wall.excluded(x, y, z); };
         }
         BeadList nbrs;
         std::vector<EdgeLevels> nbr_edges;
@@ -493,18 +486,8 @@ SegmentResult segment_volume(const Volume<T>& gray, const SegmentOptions& opt, c
         return refine_beads(g, beads, ro, p);
     };
     src.block = [&gray, sp](std::array<std::ptrdiff_t, 3> lo, std::array<std::ptrdiff_t, 3> hi) {
-        GrayBlock g;
-        for (int k = 0; k < 3; ++k) {
-            const std::size_t n = k == 0 ? gray.nx() : k == 1 ? gray.ny() : gray.nz();
-            lo[k] = std::clamp<std::ptrdiff_t>(lo[k], 0, std::ptrdiff_t(n) - 1);
-            hi[k] = std::clamp<std::ptrdiff_t>(hi[k], lo[k], std::ptrdiff_t(n) - 1);
-            g.origin[k] = std::size_t(lo[k]);
-        }
-        g.gray = Volume<float>(Dims{std::size_t(hi[0] - lo[0] + 1), std::size_t(hi[1] - lo[1] + 1), std::size_t(hi[2] - lo[2] + 1)}, sp);
-        for (std::size_t k = 0; k < g.gray.nz(); ++k)
-            for (std::size_t j = 0; j < g.gray.ny(); ++j)
-                for (std::size_t i = 0; i < g.gray.nx(); ++i)
-                    g.gray(i, j, k) = static_cast<float>(gray(g.origin[0] + i, g.origin[1] + j, g.origin[2] + k));
+        GrayBlock g = crop_gray_block(gray, lo, hi);
+        g.gray.set_spacing(sp);
         return g;
     };
     SegmentResult r = run(src, opt, progress);

@@ -10,7 +10,7 @@
 
 namespace tomodem {
 
-double BlobFit::reach_um() const { return a > 1.0 ? s * std::sqrt(2.0 * std::log(a)) : 0.0; }
+double BlobFit::radius_at(double gray) const { return a > gray ? s * std::sqrt(2.0 * std::log(a / gray)) : 0.0; }
 
 BlobFit blob_start(const SplashBlob& sb) {
     BlobFit b;
@@ -25,8 +25,8 @@ std::vector<BlobFit> blobs_near(const std::vector<SplashBlob>& splashes, const d
     for (const SplashBlob& sb : splashes) {
         const BlobFit b = blob_start(sb);
         // Where it adds 2 gray, as the mask (splash_mask.cpp) paints it.
-        if (b.a <= 2.0) continue;
-        const double reach = b.s * std::sqrt(2.0 * std::log(b.a / 2.0));
+        const double reach = b.radius_at(2.0);
+        if (reach <= 0) continue;
         const double d = std::hypot(b.c[0] - c[0], b.c[1] - c[1], b.c[2] - c[2]);
         if (std::abs(d - R) < w + reach) out.push_back(b);
     }
@@ -36,8 +36,8 @@ std::vector<BlobFit> blobs_near(const std::vector<SplashBlob>& splashes, const d
 double shell_share(const std::vector<BlobFit>& blobs, const double c[3], double R) {
     double share = 0;
     for (const BlobFit& b : blobs) {
-        if (b.a <= 2.0) continue;
-        const double rho = b.s * std::sqrt(2.0 * std::log(b.a / 2.0));
+        const double rho = b.radius_at(2.0);
+        if (rho <= 0) continue;
         const double d = std::hypot(b.c[0] - c[0], b.c[1] - c[1], b.c[2] - c[2]);
         // The cap of the sphere of radius R within the ball of radius rho at
         // distance d: its area over the sphere's, (rho^2 - (d - R)^2) / (4 R d).

@@ -18,8 +18,9 @@ struct BlobFit {
     double c[3] = {0, 0, 0};  // um
     double a = 0, s = 1;      // gray, um
     SplashBlob origin;        // the splash mask's estimate it started from (its bounds and prior)
-    // How far out the blob still adds 1 gray (0 when it adds less anywhere).
-    double reach_um() const;
+    // How far out the blob still adds `gray` (0 when it adds less anywhere).
+    double radius_at(double gray) const;
+    double reach_um() const { return radius_at(1.0); }
 };
 
 // A fit that starts at splash sb.
