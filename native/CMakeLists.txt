@@ -63,6 +63,11 @@ tomodem_concern(distance volume)
 tomodem_concern(watershed volume distance)
 tomodem_concern(container io volume)
 tomodem_concern(dem io container)
+# The contact code fuses multiply-adds only where dem/fused.hpp says so, on
+# the scalar path and in the AVX2 lanes alike (the same bits on both).
+if(TARGET tomodem_dem)
+  target_compile_options(tomodem_dem PRIVATE -ffp-contract=off)
+endif()
 tomodem_concern(spheres volume io distance watershed preprocess container)
 tomodem_concern(phantom volume io container dem)
 tomodem_concern(analysis io container dem spheres volume plot)

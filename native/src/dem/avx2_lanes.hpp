@@ -1,8 +1,9 @@
 // AVX2 lanes for the DEM kernels (pair_kernel.cpp, bead_kernel.cpp): four
-// doubles per value, the IEEE operations of the scalar code one for one (no
-// fused multiply-add: it would change the bits), masks for branches, and
+// doubles per value, the IEEE operations of the scalar code one for one
+// (fused multiply-adds only where the scalar code fuses them too, through
+// dem/fused.hpp's forms, mirrored here in `fused`), masks for branches, and
 // the 4 x 4 transposes that move the 32-byte quads of dem/contact_slots.hpp.
-// Everything carries target("avx2") and internal linkage, so only the
+// Everything carries target("avx2,fma") and internal linkage, so only the
 // kernels' own translation units contain AVX2 code, chosen at run time.
 #pragma once
 
@@ -15,7 +16,8 @@
 
 #include "dem/contact_slots.hpp"
 
-#define TOMODEM_AVX2 __attribute__((target("avx2"), always_inline)) inline
+#define TOMODEM_AVX2_TARGET __attribute__((target("avx2,fma")))
+#define TOMODEM_AVX2 __attribute__((target("avx2,fma"), always_inline)) inline
 
 namespace tomodem::dem::avx2 {
 namespace {  // internal linkage: each kernel's translation unit its own copy
@@ -63,6 +65,28 @@ TOMODEM_AVX2 R max_std(R a, R b) { return select(a < b, b, a); }
 // std::min(a, b) is (b < a) ? b : a.
 TOMODEM_AVX2 R min_std(R a, R b) { return select(b < a, b, a); }
 
+// dem/fused.hpp's forms in lanes: the same products fused, in the same order.
+namespace fused {
+TOMODEM_AVX2 R fma(R a, R b, R c) { return {_mm256_fmadd_pd(a.v, b.v, c.v)}; }
+TOMODEM_AVX2 R dot(const R3& a, const R3& b) { return fma(a.x, b.x, fma(a.y, b.y, a.z * b.z)); }
+// a b - c rounded once: fma(a, b, -c), the negation exact.
+TOMODEM_AVX2 R fms(R a, R b, R c) { return {_mm256_fmsub_pd(a.v, b.v, c.v)}; }
+TOMODEM_AVX2 R3 cross(const R3& a, const R3& b) {
+    return {fms(a.y, b.z, a.z * b.y), fms(a.z, b.x, a.x * b.z), fms(a.x, b.y, a.y * b.x)};
+}
+TOMODEM_AVX2 R3 madd(R s, const R3& a, const R3& b) { return {fma(s, a.x, b.x), fma(s, a.y, b.y), fma(s, a.z, b.z)}; }
+// c - a b rounded once, as fma(-a, b, c).
+TOMODEM_AVX2 R fnma(R a, R b, R c) { return {_mm256_fnmadd_pd(a.v, b.v, c.v)}; }
+TOMODEM_AVX2 R3 nmadd(R s, const R3& a, const R3& b) {
+    return {fnma(s, a.x, b.x), fnma(s, a.y, b.y), fnma(s, a.z, b.z)};
+}
+// -(a b) - c rounded once, as fma(-a, b, -c).
+TOMODEM_AVX2 R fnms(R a, R b, R c) { return {_mm256_fnmsub_pd(a.v, b.v, c.v)}; }
+TOMODEM_AVX2 R3 nmsub(R s, const R3& a, const R3& b) {
+    return {fnms(s, a.x, b.x), fnms(s, a.y, b.y), fnms(s, a.z, b.z)};
+}
+}  // namespace fused
+
 TOMODEM_AVX2 R lanes(double a0, double a1, double a2, double a3) { return {_mm256_setr_pd(a0, a1, a2, a3)}; }
 TOMODEM_AVX2 R3 bc3(const V3& a) { return {bc(a[0]), bc(a[1]), bc(a[2])}; }
 
@@ -108,26 +132,32 @@ TOMODEM_AVX2 void store_field(T* const (&rec)[4], M member, const R3& v, R fourt
 struct TangentialLaw {
     double dt, inv_dt, mu, kt_per_m, gt_per_m;
 };
-TOMODEM_AVX2 R3 tangential_force(const TangentialLaw& law, R3& xi, const R3& n, const R3& u, R meff, R Jn) {
+// engine.cpp's TangentFrame in lanes.
+struct TangentFrame {
+    R3 n, d;
+    R d2, inv_dist, un;
+};
+TOMODEM_AVX2 R3 tangential_force(const TangentialLaw& law, R3& xi, const TangentFrame& f, const R3& u, R meff, R Jn) {
     const R zero = bc(0.0);
-    const R3 ut = u - dot(u, n) * n;
-    const R old2 = dot(xi, xi);
+    const R3 ut = fused::nmadd(f.un, f.n, u);
+    const R old2 = fused::dot(xi, xi);
     const Mask had = old2 > zero;
-    const R3 xr = xi - dot(xi, n) * n;
-    const R now2 = dot(xr, xr);
-    const Mask keep_length = had & (now2 > zero);
-    xi = select(keep_length, sqrt(old2 / now2) * xr, select(had, xr, xi));
-    xi = xi + bc(law.dt) * ut;
+    const R xd = fused::dot(xi, f.d), q = old2 * f.d2;
+    const R den = fused::fnma(xd, xd, q);
+    const R3 xr = fused::nmadd(xd * f.inv_dist, f.n, xi);
+    const Mask keep_length = had & (den > zero);
+    xi = select(keep_length, sqrt(q / den) * xr, select(had, xr, xi));
+    xi = fused::madd(bc(law.dt), ut, xi);
     const R mt = bc(2.0 / 7.0) * meff;
     const R kt = bc(law.kt_per_m) * mt, gt = bc(law.gt_per_m) * mt;
-    R3 ft = neg(kt) * xi - gt * ut;
+    R3 ft = fused::nmsub(kt, xi, gt * ut);
     const R fn = Jn * bc(law.inv_dt);
     const R cap = bc(law.mu) * select(fn < zero, zero, fn);  // std::max(fn, 0.0)
-    const R f2 = dot(ft, ft);
+    const R f2 = fused::dot(ft, ft);
     const Mask slide = f2 > cap * cap;
     if (bits(slide)) {  // the square root and divisions only where a lane slides
         const R3 ft_cap = (cap / sqrt(f2)) * ft;
-        xi = select(slide, (bc(-1.0) / kt) * (ft_cap + gt * ut), xi);
+        xi = select(slide, (bc(-1.0) / kt) * fused::madd(gt, ut, ft_cap), xi);
         ft = select(slide, ft_cap, ft);
     }
     return ft;

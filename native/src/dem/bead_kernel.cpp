@@ -13,9 +13,8 @@ namespace tomodem::dem {
 
 using namespace avx2;
 
-__attribute__((target("avx2"))) int integrate_beads4(const BeadKernelState& s, const int* free_beads, int n,
-                                                     BeadState* state, const BeadSum* acc, double* disp2,
-                                                     StepExtremes& ext) {
+TOMODEM_AVX2_TARGET int integrate_beads4(const BeadKernelState& s, const int* free_beads, int n, BeadState* state,
+                                         const BeadSum* acc, double* disp2, StepExtremes& ext) {
     const int n4 = n - n % 4;
     const R dt = bc(s.dt);
     const R3 g = bc3(s.g), gdt = bc3(s.gdt), gdt2 = bc3(s.gdt2), hc = bc3(s.hole_centre), nb = bc3(s.bottom_normal);
@@ -67,7 +66,9 @@ __attribute__((target("avx2"))) int integrate_beads4(const BeadKernelState& s, c
 
 #else
 
-int integrate_beads4(const BeadKernelState&, const int*, int, BeadState*, const BeadSum*, double*, StepExtremes&) { return 0; }
+int integrate_beads4(const BeadKernelState&, const int*, int, BeadState*, const BeadSum*, double*, StepExtremes&) {
+    return 0;
+}
 
 #endif
 

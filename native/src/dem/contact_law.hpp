@@ -30,17 +30,18 @@ public:
     // Overlap d0 (m, > 0 overlapping) and rate v0 = d d/dt at the step's start,
     // b the relative acceleration increasing the overlap.
     NormalStep step(double d0, double v0, double b) const {
-        // The common case inline: in contact over the whole step.
+        // The common case inline: in contact over the whole step. Its
+        // products are fused (std::fma) as the vector kernels fuse them.
         if (d0 >= 0.0) {
             const double eq = b * inv_w0sq_, y0 = d0 - eq;
-            const double d = eq + phi_[0] * y0 + phi_[1] * v0;
+            const double d = std::fma(phi_[1], v0, std::fma(phi_[0], y0, eq));
             if (d >= 0.0) {
                 NormalStep r;
                 r.d1 = d;
-                r.v1 = phi_[2] * y0 + phi_[3] * v0;
+                r.v1 = std::fma(phi_[3], v0, phi_[2] * y0);
                 r.time_in_contact = dt_;
-                r.j_per_m = v0 + b * dt_ - r.v1;
-                r.p_per_m = d0 + v0 * dt_ + 0.5 * b * dt_ * dt_ - r.d1;
+                r.j_per_m = std::fma(b, dt_, v0) - r.v1;
+                r.p_per_m = std::fma(0.5 * b * dt_, dt_, std::fma(v0, dt_, d0)) - r.d1;
                 return r;
             }
         }

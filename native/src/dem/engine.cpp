@@ -19,6 +19,7 @@
 #include "dem/bead_kernel.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/contact_slots.hpp"
+#include "dem/fused.hpp"
 #include "dem/pair_kernel.hpp"
 #include "dem/share_balance.hpp"
 #include "dem/thread_tuner.hpp"
@@ -583,29 +584,42 @@ void Engine::compute_shares(int nt) {
     }
 }
 
+// A contact's frame for its tangential force: the normal n = d / |d| with d,
+// |d|^2 and 1/|d| (a wall contact: n, n, 1, 1), and un, the normal component
+// of the contact point's velocity. The spring's rotation and the slip's
+// tangential part start from d, not from n, so they do not wait for the
+// square root and division that make n (docs/dem.md, tenth round).
+struct TangentFrame {
+    V3 n, d;
+    double d2, inv_dist, un;
+};
+
 // The tangential force of one contact (Cundall-Strack): rotate the stored
 // spring into the current tangent plane, extend it by the contact point's
 // tangential slip, cap spring + dashpot at mu times the step's mean normal force.
-inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double fn, double mt,
+inline V3 tangential_force(V3& xi, const TangentFrame& f, const V3& u, double tau, double fn, double mt,
                            double kt_per_m, double gt_per_m, double mu) {
-    const V3 ut = u - dot(u, n) * n;
-    // Rotate the spring into the tangent plane keeping its length: one square
-    // root of the length ratio instead of two lengths; nothing to do for a new one.
-    const double old2 = dot(xi, xi);
+    const V3 ut = dem::fused::nmadd(f.un, f.n, u);
+    // Rotate the spring into the tangent plane keeping its length. The
+    // length ratio squared is |xi|^2 |d|^2 / (|xi|^2 |d|^2 - (xi.d)^2)
+    // (Lagrange's identity), so it needs neither n nor the projected spring;
+    // nothing to do for a new spring.
+    const double old2 = dem::fused::dot(xi, xi);
     if (old2 > 0.0) {
-        xi = xi - dot(xi, n) * n;
-        const double now2 = dot(xi, xi);
-        if (now2 > 0.0) xi = std::sqrt(old2 / now2) * xi;
+        const double xd = dem::fused::dot(xi, f.d), q = old2 * f.d2;
+        const double den = dem::fused::fma(-xd, xd, q);
+        xi = dem::fused::nmadd(xd * f.inv_dist, f.n, xi);
+        if (den > 0.0) xi = std::sqrt(q / den) * xi;
     }
-    xi = xi + tau * ut;
+    xi = dem::fused::madd(tau, ut, xi);
     const double kt = kt_per_m * mt, gt = gt_per_m * mt;
-    V3 ft = -kt * xi - gt * ut;
+    V3 ft = dem::fused::nmsub(kt, xi, gt * ut);
     // Coulomb cap compared squared: the square root only for a sliding contact.
     const double cap = mu * std::max(fn, 0.0);
-    const double f2 = dot(ft, ft);
+    const double f2 = dem::fused::dot(ft, ft);
     if (f2 > cap * cap) {
         ft = (cap / std::sqrt(f2)) * ft;
-        xi = (-1.0 / kt) * (ft + gt * ut);
+        xi = (-1.0 / kt) * dem::fused::madd(gt, ut, ft);
     }
     return ft;
 }
@@ -616,7 +630,7 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
     const double dt = dt_;
     const int i = p.i, j = p.j;
     const V3 d = state_[i].x - state_[j].x;
-    const double d2 = dot(d, d), reach = p.rsum + reach_;
+    const double d2 = dem::fused::dot(d, d), reach = p.rsum + reach_;
     if (d2 > reach * reach) {  // farther apart than any closing within the step
         p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
         return false;
@@ -625,8 +639,10 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
     const V3 n = inv_dist * d;  // from j to i
     const double ov = p.rsum - dist;
     const V3 vrel = state_[i].v - state_[j].v;
-    const double vn = dot(vrel, n);
-    if (ov < 0.0 && ov - vn * dt + 0.5 * dt * dt * (2.0 * acc_bound_ + dot(vrel, vrel) * inv_dist) < 0.0) {
+    // Normal components from d, scaled by 1/|d| once known (they need not wait for n).
+    const double vn = inv_dist * dem::fused::dot(vrel, d), vv = dem::fused::dot(vrel, vrel);
+    if (ov < 0.0 && dem::fused::fma(0.5 * dt * dt, dem::fused::fma(vv, inv_dist, 2.0 * acc_bound_),
+                                    dem::fused::fma(-vn, dt, ov)) < 0.0) {
         // Apart, and cannot touch within this step.
         p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
         return false;
@@ -634,13 +650,14 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
     // External acceleration of each bead: gravity and the bead's other
     // contacts, at their previous step's mean force. With it a pack at
     // rest is an exact fixed point (each contact balances the rest).
-    const V3 ai = fixed_[i] ? V3{0, 0, 0} : g_ + state_[i].inv_m_dt * (state_[i].jtot - p.j_prev);
-    const V3 aj = fixed_[j] ? V3{0, 0, 0} : g_ + state_[j].inv_m_dt * (state_[j].jtot + p.j_prev);
+    const V3 ai = fixed_[i] ? V3{0, 0, 0} : dem::fused::madd(state_[i].inv_m_dt, state_[i].jtot - p.j_prev, g_);
+    const V3 aj = fixed_[j] ? V3{0, 0, 0} : dem::fused::madd(state_[j].inv_m_dt, state_[j].jtot + p.j_prev, g_);
     const V3 arel = ai - aj;
     // The pair's separation also curves by its tangential motion
     // (|v_t|^2 / distance), which keeps the free-flight part second order.
-    const double vt2 = std::max(0.0, dot(vrel, vrel) - vn * vn);
-    const dem::NormalStep s = prop_.step(ov, -vn, -dot(arel, n) - vt2 * inv_dist);
+    const double vt2 = std::max(0.0, dem::fused::fma(-vn, vn, vv));
+    const dem::NormalStep s =
+        prop_.step(ov, -vn, dem::fused::fma(-vt2, inv_dist, -(inv_dist * dem::fused::dot(arel, d))));
     if (s.time_in_contact <= 0.0) {
         p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
         return false;
@@ -649,16 +666,18 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
     const double Jn = meff * s.j_per_m, Pn = meff * s.p_per_m;
     // The normal turns during the step: apply the impulse along the
     // normal at mid-step (free flight), second order like the rest.
-    const V3 dm = d + (0.5 * dt) * vrel;
-    const V3 nm = (1.0 / norm(dm)) * dm;
+    const V3 dm = dem::fused::madd(0.5 * dt, vrel, d);
+    const V3 nm = (1.0 / std::sqrt(dem::fused::dot(dm, dm))) * dm;
     V3 ft{0, 0, 0};
     if (mu_ > 0.0) {
-        const V3 u = vrel - cross(state_[i].r * state_[i].w + state_[j].r * state_[j].w, n);
-        ft = tangential_force(p.xi, n, u, s.time_in_contact, Jn * inv_dt_, 2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
+        const V3 u = vrel - dem::fused::cross(dem::fused::madd(state_[i].r, state_[i].w, state_[j].r * state_[j].w), n);
+        // u . n = vn: the spin's part, (W x n) . n, is zero.
+        ft = tangential_force(p.xi, {n, d, d2, inv_dist, vn}, u, s.time_in_contact, Jn * inv_dt_, 2.0 / 7.0 * meff,
+                              kt_per_m_, gt_per_m_, mu_);
     }
-    const V3 nxf = cross(n, ft);
-    out.J = Jn * nm + dt * ft;
-    out.P = Pn * nm + 0.5 * dt * dt * ft;
+    const V3 nxf = dem::fused::cross(n, ft);
+    out.J = dem::fused::madd(dt, ft, Jn * nm);
+    out.P = dem::fused::madd(0.5 * dt * dt, ft, Pn * nm);
     out.Ti = (-state_[i].r * dt) * nxf;
     out.Tj = (-state_[j].r * dt) * nxf;
     p.j_prev = out.J;
@@ -690,7 +709,8 @@ inline V3 tangential_force(V3& xi, const V3& n, const V3& u, double tau, double 
     V3 ft{0, 0, 0};
     if (mu_ > 0.0) {
         const V3 u = state_[i].v - cross(state_[i].r * state_[i].w, n);
-        ft = tangential_force(p.xi, n, u, s.time_in_contact, Jn * inv_dt_, 2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
+        ft = tangential_force(p.xi, {n, n, 1.0, 1.0, dot(state_[i].v, n)}, u, s.time_in_contact, Jn * inv_dt_,
+                              2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
     }
     out.J = Jn * nm + dt * ft;
     out.P = Pn * nm + 0.5 * dt * dt * ft;

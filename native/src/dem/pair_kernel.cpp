@@ -2,9 +2,10 @@
 // expression below transcribes one of Engine::pair_impulse / tangential_force
 // (engine.cpp) with the same association and the same IEEE operations, so
 // each lane rounds exactly as the scalar code does; branches become lane
-// selects. Only the kernel and its helpers carry target("avx2") (internal
+// selects. Only the kernel and its helpers carry target("avx2,fma") (internal
 // linkage): inline functions of shared headers stay compiled for the base
-// ISA, and no fused multiply-add is enabled (it would change the bits).
+// ISA. Fused multiply-adds stand exactly where the scalar code has
+// dem/fused.hpp's forms; the compiler fuses nothing (-ffp-contract=off).
 #include "dem/pair_kernel.hpp"
 
 #include <algorithm>
@@ -17,10 +18,12 @@ namespace tomodem::dem {
 
 using namespace avx2;
 
-bool pair_kernel_available() { return __builtin_cpu_supports("avx2"); }
+bool pair_kernel_available() {
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+}
 
-__attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s, PairSlot* const* pp, Impulse* const* out,
-                                                         BeadSum* acc, bool store, double& max_ov) {
+TOMODEM_AVX2_TARGET unsigned pair_impulses4(const PairKernelState& s, PairSlot* const* pp, Impulse* const* out,
+                                            BeadSum* acc, bool store, double& max_ov) {
     PairSlot* const p[4] = {pp[0], pp[1], pp[2], pp[3]};
     const BeadState* const bi[4] = {&s.bead[p[0]->i], &s.bead[p[1]->i], &s.bead[p[2]->i], &s.bead[p[3]->i]};
     const BeadState* const bj[4] = {&s.bead[p[0]->j], &s.bead[p[1]->j], &s.bead[p[2]->j], &s.bead[p[3]->j]};
@@ -31,7 +34,7 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     const R3 xi_ = load_field(bi, &BeadState::x, ri);
     const R3 d = xi_ - load_field(bj, &BeadState::x, rj);
     const R3 xi0 = load_field(p, &PairSlot::xi, rsum);
-    const R d2 = dot(d, d);
+    const R d2 = fused::dot(d, d);
     const R reach = rsum + bc(s.reach);
     const Mask far = d2 > reach * reach;
     const R dist = sqrt(d2), inv_dist = bc(1.0) / dist;
@@ -40,9 +43,10 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     R inv_m_dt_i, inv_m_dt_j;
     const R3 vi = load_field(bi, &BeadState::v, inv_m_dt_i);
     const R3 vrel = vi - load_field(bj, &BeadState::v, inv_m_dt_j);
-    const R vn = dot(vrel, n);
-    const R vv = dot(vrel, vrel);
-    const Mask apart = (ov < zero) & (ov - vn * bc(dt) + bc(0.5 * dt * dt) * (bc(2.0 * s.acc_bound) + vv * inv_dist) < zero);
+    const R vn = inv_dist * fused::dot(vrel, d);
+    const R vv = fused::dot(vrel, vrel);
+    const Mask apart = (ov < zero) & (fused::fma(bc(0.5 * dt * dt), fused::fma(vv, inv_dist, bc(2.0 * s.acc_bound)),
+                                                 fused::fnma(vn, bc(dt), ov)) < zero);
     const Mask none = far | apart;
     if (bits(none) == 0xFu) {  // no lane touches: nothing more to compute
         for (int l = 0; l < 4; ++l) {
@@ -60,32 +64,32 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
     const R3 jtot_j = load_field(bj, &BeadState::jtot, pad);
     const R3 g = bc3(s.g);
     const Mask fi = fixed_i > zero, fj = fixed_j > zero;
-    const R3 ai = select(fi, zero3, g + inv_m_dt_i * (jtot_i - jprev));
-    const R3 aj = select(fj, zero3, g + inv_m_dt_j * (jtot_j + jprev));
+    const R3 ai = select(fi, zero3, fused::madd(inv_m_dt_i, jtot_i - jprev, g));
+    const R3 aj = select(fj, zero3, fused::madd(inv_m_dt_j, jtot_j + jprev, g));
     const R3 arel = ai - aj;
-    const R vt2 = max_std(zero, vv - vn * vn);
-    const R b = neg(dot(arel, n)) - vt2 * inv_dist;
+    const R vt2 = max_std(zero, fused::fnma(vn, vn, vv));
+    const R b = fused::fnma(vt2, inv_dist, neg(inv_dist * fused::dot(arel, d)));
 
     // NormalPropagator::step, the pair overlapping over the whole step.
     const R v0 = neg(vn);
     const R eq = b * bc(s.inv_w0sq), y0 = ov - eq;
-    const R d1 = eq + bc(s.phi[0]) * y0 + bc(s.phi[1]) * v0;
+    const R d1 = fused::fma(bc(s.phi[1]), v0, fused::fma(bc(s.phi[0]), y0, eq));
     const Mask common = (ov >= zero) & (d1 >= zero);
-    const R v1 = bc(s.phi[2]) * y0 + bc(s.phi[3]) * v0;
-    const R j_per_m = v0 + b * bc(dt) - v1;
-    const R p_per_m = ov + v0 * bc(dt) + bc(0.5) * b * bc(dt) * bc(dt) - d1;
+    const R v1 = fused::fma(bc(s.phi[3]), v0, bc(s.phi[2]) * y0);
+    const R j_per_m = fused::fma(b, bc(dt), v0) - v1;
+    const R p_per_m = fused::fma(bc(0.5) * b * bc(dt), bc(dt), fused::fma(v0, bc(dt), ov)) - d1;
 
     const R Jn = meff * j_per_m, Pn = meff * p_per_m;
-    const R3 dm = d + bc(0.5 * dt) * vrel;
-    const R3 nm = (bc(1.0) / norm(dm)) * dm;
+    const R3 dm = fused::madd(bc(0.5 * dt), vrel, d);
+    const R3 nm = (bc(1.0) / sqrt(fused::dot(dm, dm))) * dm;
     R3 ft = zero3, xi = xi0;  // without friction the spring stays as it is
     if (s.mu > 0.0) {
-        const R3 u = vrel - cross(ri * wi + rj * wj, n);
-        ft = tangential_force({dt, s.inv_dt, s.mu, s.kt_per_m, s.gt_per_m}, xi, n, u, meff, Jn);
+        const R3 u = vrel - fused::cross(fused::madd(ri, wi, rj * wj), n);
+        ft = tangential_force({dt, s.inv_dt, s.mu, s.kt_per_m, s.gt_per_m}, xi, {n, d, d2, inv_dist, vn}, u, meff, Jn);
     }
-    const R3 nxf = cross(n, ft);
-    const R3 Jv = Jn * nm + bc(dt) * ft;
-    const R3 Pv = Pn * nm + bc(0.5 * dt * dt) * ft;
+    const R3 nxf = fused::cross(n, ft);
+    const R3 Jv = fused::madd(bc(dt), ft, Jn * nm);
+    const R3 Pv = fused::madd(bc(0.5 * dt * dt), ft, Pn * nm);
     const R3 Ti = (neg(ri) * bc(dt)) * nxf;
     const R3 Tj = (neg(rj) * bc(dt)) * nxf;
     const R ovr = ov * lanes(p[0]->inv_rmin, p[1]->inv_rmin, p[2]->inv_rmin, p[3]->inv_rmin);
@@ -137,7 +141,9 @@ __attribute__((target("avx2"))) unsigned pair_impulses4(const PairKernelState& s
 
 #else
 
-bool pair_kernel_available() { return false; }
+bool pair_kernel_available() {
+    return false;
+}
 unsigned pair_impulses4(const PairKernelState&, PairSlot* const*, Impulse* const*, BeadSum*, bool, double&) {
     return kScalarLanes;
 }

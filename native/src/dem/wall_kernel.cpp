@@ -35,8 +35,8 @@ TOMODEM_AVX2 Mask lane_is(WallSlot* const (&p)[4], int wall) {
 
 }  // namespace
 
-__attribute__((target("avx2"))) unsigned wall_impulses4(const WallKernelState& s, WallSlot* const* pp, Impulse* const* out,
-                                                         BeadSum* acc, double& max_ov) {
+TOMODEM_AVX2_TARGET unsigned wall_impulses4(const WallKernelState& s, WallSlot* const* pp, Impulse* const* out,
+                                            BeadSum* acc, double& max_ov) {
     WallSlot* const p[4] = {pp[0], pp[1], pp[2], pp[3]};
     const BeadState* const b[4] = {&s.bead[p[0]->i], &s.bead[p[1]->i], &s.bead[p[2]->i], &s.bead[p[3]->i]};
     const Walls& walls = *s.walls;
@@ -78,13 +78,13 @@ __attribute__((target("avx2"))) unsigned wall_impulses4(const WallKernelState& s
     // NormalPropagator::step, in contact over the whole step.
     const R d0 = overlap, v0 = neg(dot(v, n)), bn = neg(dot(ai, n)) + curve;
     const R eq = bn * bc(s.inv_w0sq), y0 = d0 - eq;
-    const R d1 = eq + bc(s.phi[0]) * y0 + bc(s.phi[1]) * v0;
+    const R d1 = fused::fma(bc(s.phi[1]), v0, fused::fma(bc(s.phi[0]), y0, eq));
     const Mask common = geometry & (d0 >= zero) & (d1 >= zero);
     const unsigned common_bits = bits(common), scalar_bits = ~common_bits & 0xFu;
     if (!common_bits) return kScalarLanes;  // every lane to the scalar code
-    const R v1 = bc(s.phi[2]) * y0 + bc(s.phi[3]) * v0;
-    const R j_per_m = v0 + bn * bc(dt) - v1;
-    const R p_per_m = d0 + v0 * bc(dt) + bc(0.5) * bn * bc(dt) * bc(dt) - d1;
+    const R v1 = fused::fma(bc(s.phi[3]), v0, bc(s.phi[2]) * y0);
+    const R j_per_m = fused::fma(bn, bc(dt), v0) - v1;
+    const R p_per_m = fused::fma(bc(0.5) * bn * bc(dt), bc(dt), fused::fma(v0, bc(dt), d0)) - d1;
 
     const R meff = lanes(s.mass[p[0]->i], s.mass[p[1]->i], s.mass[p[2]->i], s.mass[p[3]->i]);
     const R Jn = meff * j_per_m, Pn = meff * p_per_m;
@@ -93,7 +93,8 @@ __attribute__((target("avx2"))) unsigned wall_impulses4(const WallKernelState& s
         R fixed;
         const R3 w = load_field(b, &BeadState::w, fixed);
         const R3 u = v - cross(r * w, n);
-        ft = tangential_force({dt, s.inv_dt, s.mu, s.kt_per_m, s.gt_per_m}, xi, n, u, meff, Jn);
+        ft = tangential_force({dt, s.inv_dt, s.mu, s.kt_per_m, s.gt_per_m}, xi, {n, n, bc(1.0), bc(1.0), dot(v, n)}, u,
+                              meff, Jn);
     }
     const R3 Jv = Jn * nm + bc(dt) * ft;
     const R3 Pv = Pn * nm + bc(0.5 * dt * dt) * ft;
@@ -134,7 +135,9 @@ __attribute__((target("avx2"))) unsigned wall_impulses4(const WallKernelState& s
 
 #else
 
-unsigned wall_impulses4(const WallKernelState&, WallSlot* const*, Impulse* const*, BeadSum*, double&) { return 0xF0u; }
+unsigned wall_impulses4(const WallKernelState&, WallSlot* const*, Impulse* const*, BeadSum*, double&) {
+    return 0xF0u;
+}
 
 #endif
 

@@ -51,7 +51,7 @@ TEST(Robustness, InitialOverlapsOfTwentyPercentKeepSpeedsBounded) {
     EXPECT_LT(res.max_speed_m_s, bound);
     EXPECT_GT(res.max_speed_m_s, 0.01);  // the overlaps did push
     EXPECT_EQ(res.beads.size(), s.beads.size());
-    EXPECT_LT(res.max_overlap_rel, 0.01);  // relaxed
+    EXPECT_LT(res.max_overlap_rel, 0.01);                       // relaxed
     EXPECT_LT(e.back().kinetic_J, 1e-3 * e.front().elastic_J);  // and came to rest
 }
 
@@ -171,18 +171,33 @@ TEST(Hourglass, ClosedHoleHoldsTubeBeadsAndOpenHoleDischarges) {
     EXPECT_EQ(res.discharged_ids.size(), s.beads.size() - res.beads.size());
     for (const Bead& b : res.beads) EXPECT_FALSE(b.fixed);
     EXPECT_FALSE(res.jammed);
-    std::printf("discharged %zu of %zu, max displacement settle %.1f um\n", res.discharged_ids.size(),
-                s.beads.size(), res.phases[0].max_displacement_um);
+    std::printf("discharged %zu of %zu, max displacement settle %.1f um\n", res.discharged_ids.size(), s.beads.size(),
+                res.phases[0].max_displacement_um);
 }
 
 TEST(Hourglass, HoleNarrowerThanTheBeadsJams) {
-    // A narrow receptacle, so the bed is confined and comes to rest (a bead
-    // rolling alone on the flat bottom has no rolling resistance to stop it).
+    // A narrow receptacle, so the bed is confined. No bead can pass a hole
+    // narrower than every bead, and the bed comes to rest: what still moves
+    // carries a millionth of the energy the settling dissipated. The jammed
+    // flag itself is not asserted on the bed: a bead that ends the settling
+    // rolling on the flat bottom rolls on at its speed (the contact law has
+    // no rolling resistance, docs/dem.md, Limits), and whether one rolls
+    // faster than the flag's 1 mm/s is chaotic: over 20 seeds of this bed,
+    // 12-14 came to rest below it, with the arithmetic of either of two
+    // commits; the test's seed did with one and not with the other.
     Scene s = hourglass(60, 150, 0.15, 0.04, 4, 1200);
     const SimulationResult res = simulate(s);
-    EXPECT_TRUE(res.jammed);
     EXPECT_EQ(res.discharged_ids.size(), 0u);
     EXPECT_EQ(res.beads.size(), s.beads.size());
+    EXPECT_GT(res.final_energy.dissipated_J, 0.0);
+    EXPECT_LT(res.final_energy.kinetic_J, 1e-4 * res.final_energy.dissipated_J);
+
+    // The flag on a bead that cannot roll: at rest on the bottom, beside the open hole.
+    Scene one = hourglass(0, 150, 0.01, 0.03);
+    one.beads = {bead(1, 1000, 0, 1000 + 275 - 0.05, 275)};
+    const SimulationResult quiet = simulate(one);
+    EXPECT_TRUE(quiet.jammed);
+    EXPECT_EQ(quiet.beads.size(), 1u);
 }
 
 }  // namespace
