@@ -46,17 +46,24 @@ echo "Scenes: S4_5 (1105 beads, e_n 0.001, t_n 0.4 ms) and S3b_1 (1950 beads, e_
 echo
 echo "| scene | engine | threads / ranks | runs | median wall (s) | median CPU (s) | integration loop (s) | particle-steps/s (loop wall) | particle-steps per CPU s | LAMMPS / TomoDEM, loop | peak RSS (MB) |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|"
-# one LAMMPS run per rank count (its set-up is short, but a full run is long beside TomoDEM's),
-# between TomoDEM's interleaved runs so that both see the same load
-lammps_run() {  # lammps_run NP: uses the loop's sc, n, deck; fills wall[lNP] cpu[lNP] ... jam[lNP]
-  local np="$1" o="$WORK/lmp_${sc}_np$1"
+# LAMMPS on one rank once per round of TomoDEM's interleaved runs (medians,
+# as TomoDEM's: one LAMMPS run moved its ratio by a quarter from one bench to
+# the next), on two ranks in the first round only (its set-up is short, but
+# a full run is long beside TomoDEM's); each between TomoDEM's runs, so that
+# both see the same load
+median_of() { tr ' ' '\n' | grep . | sort -g | awk '{v[NR] = $1} END { if (NR) print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }'; }
+lammps_run() {  # lammps_run NP K: uses the loop's sc, n, deck; adds to walls[lNP] ...; the first run fills disch[lNP] jam[lNP]
+  local np="$1" k="$2" o="$WORK/lmp_${sc}_np$1"
+  ((k > 1)) && o="$o.run$k"
   local cmd=(lmp)
   ((np > 1 || have_mpi)) && cmd=("${mpi[@]}" -np "$np" lmp)
   rm -rf "$deck/post"; mkdir -p "$deck/post"
   if (cd "$deck" && measure "$o" timeout 600 "${cmd[@]}" -in in.lammps -log none) && grep -q '^BEADS_LEFT' "$o.stdout"; then
-    wall[l$np]=$(cat "$o.wall"); cpu[l$np]=$(cpu_of "$o"); rss[l$np]=$(cat "$o.rss")
+    walls[l$np]+=" $(cat "$o.wall")"; cpus[l$np]+=" $(cpu_of "$o")"; rsss[l$np]+=" $(cat "$o.rss")"
     # LAMMPS' own "Loop time" lines: the integration alone, summed over the runs of the deck
-    loop[l$np]=$(awk '/^Loop time of/ {s += $4} END {print s}' "$o.stdout")
+    loops[l$np]+=" $(awk '/^Loop time of/ {s += $4} END {print s}' "$o.stdout")"
+    runs[l$np]=$((${runs[l$np]:-0} + 1))
+    ((k > 1)) && return 0
     disch[l$np]=$((n - $(awk '/^BEADS_LEFT/ {print $2}' "$o.stdout")))
     # jammed as TomoDEM's summary (docs/dem.md): over the last 20 ms no bead left and none faster than 1 mm/s
     jam[l$np]=$(awk '/^JAM_WINDOW start/ {a = $4} /^JAM_WINDOW end/ {b = $4; v = $6} END { if (a == "" || b == "") print "n/a"; else print (a == b && v < 1e-3) ? "true" : "false" }' "$o.stdout")
@@ -70,7 +77,7 @@ for sc in S4_5 S3b_1; do
   scene="$WORK/lmp_dem_$sc.json"
   n=$(/usr/bin/python3 -c 'import csv,json,os,sys; s=json.load(open(sys.argv[1])); print(sum(1 for _ in csv.DictReader(open(os.path.join(os.path.dirname(sys.argv[1]), s["beads_csv"])))))' "$scene")
   ps=$((n * steps))
-  declare -A wall=() cpu=() loop=() rss=() disch=() jam=()
+  declare -A wall=() cpu=() loop=() rss=() disch=() jam=() walls=() cpus=() loops=() rsss=() runs=()
   deck="$WORK/lmp_$sc"
   lmp_ok=1
   /usr/bin/python3 "$PEERS/lammps_deck.py" "$scene" "$deck" --time-step-s "$dt" >"$WORK/lmp_${sc}_deck.txt" 2>&1 \
@@ -79,10 +86,15 @@ for sc in S4_5 S3b_1; do
   rm -f "$WORK/lmp_dem_${sc}"_t[12].[0-9]*.* "$WORK/lmp_${sc}"_np[12].*
   for ((k = 1; k <= rt; k++)); do
     for th in 1 2; do dem_run "$WORK/lmp_dem_${sc}" "$k" "$scene" "$th"; done
-    if ((k == 1 && lmp_ok)); then
-      lammps_run 1
-      if ((have_mpi)); then lammps_run 2; fi
+    if ((lmp_ok)); then
+      lammps_run 1 "$k"
+      if ((k == 1 && have_mpi)); then lammps_run 2 1; fi
     fi
+  done
+  for np in 1 2; do
+    [[ -n "${loops[l$np]:-}" ]] || continue
+    loop[l$np]=$(median_of <<<"${loops[l$np]}"); wall[l$np]=$(median_of <<<"${walls[l$np]}")
+    cpu[l$np]=$(median_of <<<"${cpus[l$np]}"); rss[l$np]=$(median_of <<<"${rsss[l$np]}")
   done
   dem_medians "$WORK/lmp_dem_${sc}"
   for th in 1 2; do
@@ -91,8 +103,8 @@ for sc in S4_5 S3b_1; do
   done
   for np in 1 2; do
     [[ -n "${loop[l$np]:-}" ]] || continue
-    printf '| %s | LAMMPS (%s) | %s | 1 | %s | %s | %.3g | %.3g M | %.3g M | %s | %s%s |\n' "$sc" \
-      "$( ((have_mpi)) && echo mpirun || echo lmp)" "$np" "${wall[l$np]}" "${cpu[l$np]}" "${loop[l$np]}" \
+    printf '| %s | LAMMPS (%s) | %s | %s | %s | %s | %.3g | %.3g M | %.3g M | %s | %s%s |\n' "$sc" \
+      "$( ((have_mpi)) && echo mpirun || echo lmp)" "$np" "${runs[l$np]}" "${wall[l$np]}" "${cpu[l$np]}" "${loop[l$np]}" \
       "$(awk -v p="$ps" -v w="${loop[l$np]}" 'BEGIN { print p / w / 1e6 }')" \
       "$(awk -v p="$ps" -v w="${cpu[l$np]}" 'BEGIN { print p / w / 1e6 }')" "$(ratio "${loop[l$np]}" "${loop[t$np]}")" \
       "${rss[l$np]}" "$( ((np > 1)) && echo ' (largest process)')"
@@ -120,7 +132,7 @@ for sc in S4_5 S3b_1; do
   unset wall cpu loop rss disch jam
 done
 echo
-echo "Particle-steps = beads in the scene × steps, the same count for both engines. Loop: the integration alone (TomoDEM's summary.json \`wall_s\`; LAMMPS' \"Loop time\" lines summed over the deck's runs, which leave out its set-up: reading the data file, the first neighbour list); CPU: user + sys of the whole process (\`/usr/bin/time\`; with 2 threads or ranks the sum of both). LAMMPS / TomoDEM > 1: TomoDEM faster. TomoDEM: $rt interleaved run(s) per thread count, medians; LAMMPS: one run per rank count, between TomoDEM's first runs. LAMMPS' \"with K atoms\" also counts the deck's ring of immobilised rim atoms; immobilised beads cost neither engine integration."
+echo "Particle-steps = beads in the scene × steps, the same count for both engines. Loop: the integration alone (TomoDEM's summary.json \`wall_s\`; LAMMPS' \"Loop time\" lines summed over the deck's runs, which leave out its set-up: reading the data file, the first neighbour list); CPU: user + sys of the whole process (\`/usr/bin/time\`; with 2 threads or ranks the sum of both). LAMMPS / TomoDEM > 1: TomoDEM faster. TomoDEM: $rt interleaved run(s) per thread count, medians; LAMMPS: one run on one rank in each round of TomoDEM's runs (medians of $rt), one on two ranks, between TomoDEM's first runs. LAMMPS' \"with K atoms\" also counts the deck's ring of immobilised rim atoms; immobilised beads cost neither engine integration."
 ((have_mpi)) || { echo; echo "LAMMPS on 2 ranks not run: \`mpirun\` missing."; }
 echo
 echo "### Final states"
