@@ -29,7 +29,7 @@ public:
 
     // Overlap d0 (m, > 0 overlapping) and rate v0 = d d/dt at the step's start,
     // b the relative acceleration increasing the overlap.
-    NormalStep step(double d0, double v0, double b) const {
+    [[gnu::always_inline]] NormalStep step(double d0, double v0, double b) const {
         // The common case inline: in contact over the whole step. Its
         // products are fused (std::fma) as the vector kernels fuse them.
         if (d0 >= 0.0) {

@@ -226,10 +226,14 @@ private:
     // lanes that enter or leave contact within the step.
     void pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, const dem::PairKernelState& st,
                     BeadSum* acc, const char* store);
+    // Pair k by the scalar code, as pair_range does it.
+    void scalar_pair(int k, BeadSum* acc, const char* store, double& max_ov);
     bool wall_impulse(WallSlot& p, Impulse& out, double& max_ov) const;
     dem::WallKernelState wall_kernel_state() const;
     // Wall contacts k0 .. k1-1 in index order, as pair_range does pairs.
     void wall_range(int k0, int k1, double& max_ov, const dem::WallKernelState& st, BeadSum* acc);
+    // Wall contact k by the scalar code, as wall_range does it.
+    void scalar_wall(int k, BeadSum* acc, double& max_ov);
     double max_overlap_rel(bool include_fixed_pairs) const;
     EnergySample energies() const;
     BeadList bead_list() const;
@@ -597,8 +601,8 @@ struct TangentFrame {
 // The tangential force of one contact (Cundall-Strack): rotate the stored
 // spring into the current tangent plane, extend it by the contact point's
 // tangential slip, cap spring + dashpot at mu times the step's mean normal force.
-inline V3 tangential_force(V3& xi, const TangentFrame& f, const V3& u, double tau, double fn, double mt,
-                           double kt_per_m, double gt_per_m, double mu) {
+[[gnu::always_inline]] inline V3 tangential_force(V3& xi, const TangentFrame& f, const V3& u, double tau, double fn,
+                                                  double mt, double kt_per_m, double gt_per_m, double mu) {
     const V3 ut = dem::fused::nmadd(f.un, f.n, u);
     // Rotate the spring into the tangent plane keeping its length. The
     // length ratio squared is |xi|^2 |d|^2 / (|xi|^2 |d|^2 - (xi.d)^2)
@@ -748,18 +752,22 @@ inline void add_wall(BeadSum* acc, const WallSlot& p, const Impulse& o) {
 
 }  // namespace
 
+// Built twice: with FMA, the scalar contact code's std::fma is one instruction
+// (dem/fused.hpp); elsewhere it is libm's.
+TOMODEM_FMA_CLONES void Engine::scalar_pair(int k, BeadSum* acc, const char* store, double& max_ov) {
+    Impulse o;
+    const bool keep = store && store[k];
+    Impulse& out = keep ? pair_out_[k] : o;
+    if (pair_impulse(pairs_[k], out, max_ov)) {
+        add_pair(acc, pairs_[k], out);
+    } else if (keep) {
+        out.overlap_rel = -1.0;
+    }
+}
+
 void Engine::pair_range(int k0, int k1, std::vector<int>& cand, double& max_ov, const dem::PairKernelState& st,
                         BeadSum* acc, const char* store) {
-    Impulse o;
-    auto scalar = [&](int k) {
-        const bool keep = store && store[k];
-        Impulse& out = keep ? pair_out_[k] : o;
-        if (pair_impulse(pairs_[k], out, max_ov)) {
-            add_pair(acc, pairs_[k], out);
-        } else if (keep) {
-            out.overlap_rel = -1.0;
-        }
-    };
+    auto scalar = [&](int k) { scalar_pair(k, acc, store, max_ov); };
     if (!vector_kernel_) {
         for (int k = k0; k < k1; ++k) scalar(k);
         return;
@@ -817,16 +825,19 @@ dem::WallKernelState Engine::wall_kernel_state() const {
     return st;
 }
 
-void Engine::wall_range(int k0, int k1, double& max_ov, const dem::WallKernelState& st, BeadSum* acc) {
+// Built twice, as scalar_pair.
+TOMODEM_FMA_CLONES void Engine::scalar_wall(int k, BeadSum* acc, double& max_ov) {
     Impulse o;
-    auto scalar = [&](int k) {
-        Impulse& out = acc ? o : wall_out_[k];
-        if (wall_impulse(wall_pairs_[k], out, max_ov)) {
-            if (acc) add_wall(acc, wall_pairs_[k], out);
-        } else if (!acc) {
-            out.overlap_rel = -1.0;
-        }
-    };
+    Impulse& out = acc ? o : wall_out_[k];
+    if (wall_impulse(wall_pairs_[k], out, max_ov)) {
+        if (acc) add_wall(acc, wall_pairs_[k], out);
+    } else if (!acc) {
+        out.overlap_rel = -1.0;
+    }
+}
+
+void Engine::wall_range(int k0, int k1, double& max_ov, const dem::WallKernelState& st, BeadSum* acc) {
+    auto scalar = [&](int k) { scalar_wall(k, acc, max_ov); };
     int k = k0;
     if (vector_kernel_) {
         Impulse o4[4];
