@@ -19,8 +19,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A folder of the running test's own: ctest runs each test in its own
+// process, two at a time, and tests of one fixture sharing a folder removed
+// each other's files (SceneFiles.* failed at random under ctest -j2).
 fs::path scratch(const std::string& name) {
-    const fs::path p = fs::path(TOMODEM_BINARY_DIR) / "test_dem_scratch" / name;
+    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    const std::string test = info ? std::string(info->test_suite_name()) + "." + info->name() : "none";
+    const fs::path p = fs::path(TOMODEM_BINARY_DIR) / "test_dem_scratch" / test / name;
     fs::remove_all(p);
     fs::create_directories(p);
     return p;
