@@ -51,7 +51,6 @@ echo "|---|---|---|---|---|---|---|---|---|---|---|"
 # the next), on two ranks in the first round only (its set-up is short, but
 # a full run is long beside TomoDEM's); each between TomoDEM's runs, so that
 # both see the same load
-median_of() { tr ' ' '\n' | grep . | sort -g | awk '{v[NR] = $1} END { if (NR) print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }'; }
 lammps_run() {  # lammps_run NP K: uses the loop's sc, n, deck; adds to walls[lNP] ...; the first run fills disch[lNP] jam[lNP]
   local np="$1" k="$2" o="$WORK/lmp_${sc}_np$1"
   ((k > 1)) && o="$o.run$k"
@@ -93,8 +92,9 @@ for sc in S4_5 S3b_1; do
   done
   for np in 1 2; do
     [[ -n "${loops[l$np]:-}" ]] || continue
-    loop[l$np]=$(median_of <<<"${loops[l$np]}"); wall[l$np]=$(median_of <<<"${walls[l$np]}")
-    cpu[l$np]=$(median_of <<<"${cpus[l$np]}"); rss[l$np]=$(median_of <<<"${rsss[l$np]}")
+    # the runs' values, one per line, to lib.sh's median
+    loop[l$np]=$(printf '%s\n' ${loops[l$np]} | median); wall[l$np]=$(printf '%s\n' ${walls[l$np]} | median)
+    cpu[l$np]=$(printf '%s\n' ${cpus[l$np]} | median); rss[l$np]=$(printf '%s\n' ${rsss[l$np]} | median)
   done
   dem_medians "$WORK/lmp_dem_${sc}"
   for th in 1 2; do

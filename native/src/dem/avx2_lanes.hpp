@@ -17,7 +17,7 @@
 #include "dem/contact_slots.hpp"
 
 #define TOMODEM_AVX2_TARGET __attribute__((target("avx2,fma")))
-#define TOMODEM_AVX2 __attribute__((target("avx2,fma"), always_inline)) inline
+#define TOMODEM_AVX2 TOMODEM_AVX2_TARGET __attribute__((always_inline)) inline
 
 namespace tomodem::dem::avx2 {
 namespace {  // internal linkage: each kernel's translation unit its own copy

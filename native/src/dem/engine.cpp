@@ -702,7 +702,8 @@ struct TangentFrame {
         curve = c.curvature * dot(vt, vt);
     }
     const V3 ai = g_ + state_[i].inv_m_dt * (state_[i].jtot - p.j_prev);
-    const dem::NormalStep s = prop_.step(c.overlap, -dot(state_[i].v, n), -dot(ai, n) + curve);
+    const double vn = dot(state_[i].v, n);
+    const dem::NormalStep s = prop_.step(c.overlap, -vn, -dot(ai, n) + curve);
     if (s.time_in_contact <= 0.0) {
         p.xi = {0, 0, 0}, p.j_prev = {0, 0, 0};
         return false;
@@ -713,8 +714,8 @@ struct TangentFrame {
     V3 ft{0, 0, 0};
     if (mu_ > 0.0) {
         const V3 u = state_[i].v - cross(state_[i].r * state_[i].w, n);
-        ft = tangential_force(p.xi, {n, n, 1.0, 1.0, dot(state_[i].v, n)}, u, s.time_in_contact, Jn * inv_dt_,
-                              2.0 / 7.0 * meff, kt_per_m_, gt_per_m_, mu_);
+        ft = tangential_force(p.xi, {n, n, 1.0, 1.0, vn}, u, s.time_in_contact, Jn * inv_dt_, 2.0 / 7.0 * meff,
+                              kt_per_m_, gt_per_m_, mu_);
     }
     out.J = Jn * nm + dt * ft;
     out.P = Pn * nm + 0.5 * dt * dt * ft;

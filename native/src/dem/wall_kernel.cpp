@@ -76,7 +76,8 @@ TOMODEM_AVX2_TARGET unsigned wall_impulses4(const WallKernelState& s, WallSlot* 
     const R3 ai = bc3(s.g) + inv_m_dt * (jtot - jprev);
 
     // NormalPropagator::step, in contact over the whole step.
-    const R d0 = overlap, v0 = neg(dot(v, n)), bn = neg(dot(ai, n)) + curve;
+    const R vn = dot(v, n);
+    const R d0 = overlap, v0 = neg(vn), bn = neg(dot(ai, n)) + curve;
     const R eq = bn * bc(s.inv_w0sq), y0 = d0 - eq;
     const R d1 = fused::fma(bc(s.phi[1]), v0, fused::fma(bc(s.phi[0]), y0, eq));
     const Mask common = geometry & (d0 >= zero) & (d1 >= zero);
@@ -93,7 +94,7 @@ TOMODEM_AVX2_TARGET unsigned wall_impulses4(const WallKernelState& s, WallSlot* 
         R fixed;
         const R3 w = load_field(b, &BeadState::w, fixed);
         const R3 u = v - cross(r * w, n);
-        ft = tangential_force({dt, s.inv_dt, s.mu, s.kt_per_m, s.gt_per_m}, xi, {n, n, bc(1.0), bc(1.0), dot(v, n)}, u,
+        ft = tangential_force({dt, s.inv_dt, s.mu, s.kt_per_m, s.gt_per_m}, xi, {n, n, bc(1.0), bc(1.0), vn}, u,
                               meff, Jn);
     }
     const R3 Jv = Jn * nm + bc(dt) * ft;
@@ -135,9 +136,7 @@ TOMODEM_AVX2_TARGET unsigned wall_impulses4(const WallKernelState& s, WallSlot* 
 
 #else
 
-unsigned wall_impulses4(const WallKernelState&, WallSlot* const*, Impulse* const*, BeadSum*, double&) {
-    return 0xF0u;
-}
+unsigned wall_impulses4(const WallKernelState&, WallSlot* const*, Impulse* const*, BeadSum*, double&) { return 0xF0u; }
 
 #endif
 

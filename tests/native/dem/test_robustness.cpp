@@ -51,7 +51,7 @@ TEST(Robustness, InitialOverlapsOfTwentyPercentKeepSpeedsBounded) {
     EXPECT_LT(res.max_speed_m_s, bound);
     EXPECT_GT(res.max_speed_m_s, 0.01);  // the overlaps did push
     EXPECT_EQ(res.beads.size(), s.beads.size());
-    EXPECT_LT(res.max_overlap_rel, 0.01);                       // relaxed
+    EXPECT_LT(res.max_overlap_rel, 0.01);  // relaxed
     EXPECT_LT(e.back().kinetic_J, 1e-3 * e.front().elastic_J);  // and came to rest
 }
 
