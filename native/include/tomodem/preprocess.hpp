@@ -109,6 +109,7 @@ struct PreprocessOptions {
     double wall_margin_um = -1;        // also excluded inside the wall; < 0: 2 sigma + 1 voxel
     bool splash_mask = true;           // mask the voxels splashes brighten (PreprocessResult::splash_mask)
     bool measure_rings = false;        // measure the ring artifacts (PreprocessResult::rings)
+    bool keep_bright_glass = false;    // keep the glass the bright exclusion took (PreprocessResult::bright_glass)
 };
 
 struct PreprocessReport {
@@ -161,6 +162,12 @@ struct SplashBlob {
 struct PreprocessResult {
     Volume<uint8_t> binary;   // 255 glass, 0 air or excluded
     Volume<uint8_t> splash_mask;  // 1 where a splash adds more than about 2 gray; empty when off
+    // 255 where the threshold found glass that the bright exclusion took out
+    // of the inside (the plate, the hole tube, and splashes at the wall with
+    // the bead under them); with keep_bright_glass, empty when nothing was
+    // taken. The recovery of missed beads looks there for beads under a
+    // splash at the wall.
+    Volume<uint8_t> bright_glass;
     std::vector<SplashBlob> splash_blobs;  // the mask's splashes as blobs (with splash_mask)
     RingProfile rings;            // with measure_rings
     PreprocessReport report;

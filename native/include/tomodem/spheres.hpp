@@ -146,8 +146,12 @@ std::size_t flag_aspherical_fits(BeadList& beads, double voxel_um, double min_ra
 // of the binary), in 6-connected pieces of at least min_fraction of a bead
 // of reference_radius_um; one per piece, at its centroid with that radius,
 // id 0, for the refinement to fit (segment's recovery of missed beads).
+// With bright_glass (PreprocessResult::bright_glass, on the binary's grid),
+// the pieces of the binary and bright_glass together that hold bright glass,
+// are at most two beads' volume and fit in a box of 3 reference radii (a bead
+// under a splash at the wall), instead.
 BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadList& beads, double reference_radius_um,
-                                    double min_fraction = 0.2);
+                                    double min_fraction = 0.2, const Volume<uint8_t>* bright_glass = nullptr);
 
 struct RefineOptions;
 // Fits the candidates of uncovered_glass_candidates as beads, the beads of
@@ -159,7 +163,8 @@ struct RefineOptions;
 // the smaller radius (drop_overlapping_beads' measure). Returns how many.
 std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<uint8_t>& binary,
                            double reference_radius_um, double max_overlap, const RefineOptions& options,
-                           const std::function<RefineReport(BeadList&, const RefineOptions&)>& refine);
+                           const std::function<RefineReport(BeadList&, const RefineOptions&)>& refine,
+                           const Volume<uint8_t>* bright_glass = nullptr);
 
 struct RefineOptions {
     double shell_um = -1;          // half-width of the first shell; < 0: 3 voxels + 1.5 x detection voxel

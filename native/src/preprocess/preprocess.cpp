@@ -325,6 +325,53 @@ void for_each_face_neighbour(const Dims& d, std::size_t p, F&& f) {
     if (k + 1 < d.nz) f(p + sz);
 }
 
+// Sets every voxel within margin voxels (a cube, half-width margin) of a set
+// one: a separable max filter, along each axis in turn (the OR of shifted
+// copies of the rows, then of rows, then of slices).
+void grow_cube(std::vector<uint8_t>& bright, const Dims& d, int margin) {
+    if (margin <= 0) return;
+    const auto nz = static_cast<std::ptrdiff_t>(d.nz);
+    const std::size_t nx = d.nx, ny = d.ny, sz = d.slice();
+    const std::size_t m = static_cast<std::size_t>(margin);
+    std::vector<uint8_t> out(bright.size(), 0);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t k = 0; k < nz; ++k)
+        for (std::size_t j = 0; j < ny; ++j) {
+            const uint8_t* in = &bright[std::size_t(k) * sz + j * nx];
+            uint8_t* o = &out[std::size_t(k) * sz + j * nx];
+            for (std::size_t i = 0; i < nx; ++i) {
+                const std::size_t lo = i >= m ? i - m : 0, hi = std::min(nx - 1, i + m);
+                uint8_t v = 0;
+                for (std::size_t t = lo; t <= hi; ++t) v |= in[t];
+                o[i] = v;
+            }
+        }
+    bright.swap(out);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t k = 0; k < nz; ++k)
+        for (std::size_t j = 0; j < ny; ++j) {
+            const std::size_t lo = j >= m ? j - m : 0, hi = std::min(ny - 1, j + m);
+            uint8_t* o = &out[std::size_t(k) * sz + j * nx];
+            std::fill(o, o + nx, uint8_t{0});
+            for (std::size_t t = lo; t <= hi; ++t) {
+                const uint8_t* in = &bright[std::size_t(k) * sz + t * nx];
+                for (std::size_t i = 0; i < nx; ++i) o[i] |= in[i];
+            }
+        }
+    bright.swap(out);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t k = 0; k < nz; ++k) {
+        const std::size_t kk = std::size_t(k), lo = kk >= m ? kk - m : 0, hi = std::min(d.nz - 1, kk + m);
+        uint8_t* o = &out[kk * sz];
+        std::fill(o, o + sz, uint8_t{0});
+        for (std::size_t t = lo; t <= hi; ++t) {
+            const uint8_t* in = &bright[t * sz];
+            for (std::size_t p = 0; p < sz; ++p) o[p] |= in[p];
+        }
+    }
+    bright.swap(out);
+}
+
 // Voxels at least as bright as half way from the interior to the wall, grown
 // by margin voxels, that belong to the container: the grown bright regions
 // connected to the excluded outside (the plate, the hole tube; a plate barely
@@ -344,49 +391,7 @@ std::vector<uint8_t> exclude_bright(const Volume<float>& sm, std::vector<uint8_t
     for (std::ptrdiff_t k = 0; k < nz; ++k)
         for (std::size_t p = std::size_t(k) * sz; p < std::size_t(k + 1) * sz; ++p) bright[p] = S[p] >= level;
     std::vector<uint8_t> core = bright;
-    // Separable max filter (a cube) of half-width margin: along each axis in
-    // turn, a voxel is set when one within margin along that axis was (the
-    // OR of shifted copies of the rows, then of rows, then of slices).
-    if (margin > 0) {
-        const std::size_t m = static_cast<std::size_t>(margin);
-        std::vector<uint8_t> out(bright.size(), 0);
-#pragma omp parallel for schedule(static)
-        for (std::ptrdiff_t k = 0; k < nz; ++k)
-            for (std::size_t j = 0; j < ny; ++j) {
-                const uint8_t* in = &bright[std::size_t(k) * sz + j * nx];
-                uint8_t* o = &out[std::size_t(k) * sz + j * nx];
-                for (std::size_t i = 0; i < nx; ++i) {
-                    const std::size_t lo = i >= m ? i - m : 0, hi = std::min(nx - 1, i + m);
-                    uint8_t v = 0;
-                    for (std::size_t t = lo; t <= hi; ++t) v |= in[t];
-                    o[i] = v;
-                }
-            }
-        bright.swap(out);
-#pragma omp parallel for schedule(static)
-        for (std::ptrdiff_t k = 0; k < nz; ++k)
-            for (std::size_t j = 0; j < ny; ++j) {
-                const std::size_t lo = j >= m ? j - m : 0, hi = std::min(ny - 1, j + m);
-                uint8_t* o = &out[std::size_t(k) * sz + j * nx];
-                std::fill(o, o + nx, uint8_t{0});
-                for (std::size_t t = lo; t <= hi; ++t) {
-                    const uint8_t* in = &bright[std::size_t(k) * sz + t * nx];
-                    for (std::size_t i = 0; i < nx; ++i) o[i] |= in[i];
-                }
-            }
-        bright.swap(out);
-#pragma omp parallel for schedule(static)
-        for (std::ptrdiff_t k = 0; k < nz; ++k) {
-            const std::size_t kk = std::size_t(k), lo = kk >= m ? kk - m : 0, hi = std::min(d.nz - 1, kk + m);
-            uint8_t* o = &out[kk * sz];
-            std::fill(o, o + sz, uint8_t{0});
-            for (std::size_t t = lo; t <= hi; ++t) {
-                const uint8_t* in = &bright[t * sz];
-                for (std::size_t p = 0; p < sz; ++p) o[p] |= in[p];
-            }
-        }
-        bright.swap(out);
-    }
+    grow_cube(bright, d, margin);
     // The grown bright inside components (6-connected) with a voxel next to
     // the outside leave the inside.
     const uint8_t* B = bright.data();
@@ -398,6 +403,27 @@ std::vector<uint8_t> exclude_bright(const Volume<float>& sm, std::vector<uint8_t
     for (std::ptrdiff_t k = 0; k < nz; ++k)
         for (std::size_t p = std::size_t(k) * sz; p < std::size_t(k + 1) * sz; ++p) core[p] = core[p] && inside[p];
     return core;
+}
+
+// Of what the bright exclusion took (taken: 2 on a bright core, 1 on its
+// growth), the growth of its cores of 4 voxels or more where it makes a piece
+// of at most max_voxels: a splash at the wall with what lies under it (1).
+// The plate and the hole tube make far larger pieces; the wall's fringe
+// leaves cores of 1-3 voxels, whose growth at 1/2 scale joined `medium`'s
+// splashes at the wall to the plate.
+std::vector<uint8_t> wall_splashes(const std::vector<uint8_t>& taken, const Dims& d, int margin, double max_voxels) {
+    std::vector<uint8_t> out(taken.size(), 0);
+    {
+        const Components c = label_components(
+            d, [&](std::size_t p) { return taken[p] == 2; }, [](std::size_t) { return false; }, false);
+        set_components(out.data(), d.nx, c, 1, [](std::uint64_t size, bool) { return size >= 4; });
+    }
+    grow_cube(out, d, margin);
+    for (std::size_t p = 0; p < out.size(); ++p) out[p] = out[p] && taken[p];
+    const Components c = label_components(
+        d, [&](std::size_t p) { return out[p] != 0; }, [](std::size_t) { return false; }, false);
+    set_components(out.data(), d.nx, c, 0, [&](std::uint64_t size, bool) { return double(size) > max_voxels; });
+    return out;
 }
 
 // Glass components (6-connected) of at most max_voxels that hold a splash
@@ -490,7 +516,8 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
     progress.report(0.4);
 
     // Container: given, detected, or none.
-    std::vector<uint8_t> inside, splash_core;
+    std::vector<uint8_t> inside, splash_core, bright_taken;
+    int bright_margin = 0;
     rep.wall_margin_um = opt.wall_margin_um >= 0 ? opt.wall_margin_um : 2.0 * rep.sigma_um + vox;
     if (opt.container) {
         rep.container_given = true;
@@ -503,8 +530,18 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
             const auto L = isodata_levels(sample_inside(sm, &inside, 0, d.nz, 4000000));
             const double level = 0.5 * (std::max(L.glass_level, L.threshold) + rep.wall.wall_level);
             if (rep.wall.wall_level > L.glass_level) {
+                // What the exclusion takes: the splashes at the wall among it
+                // go to the splash mask and (keep_bright_glass) their glass to
+                // the recovery of missed beads (wall_splashes below).
+                if (opt.keep_bright_glass || opt.splash_mask) bright_taken = inside;
                 splash_core = exclude_bright(sm, inside, static_cast<float>(level),
                                static_cast<int>(std::ceil(rep.wall_margin_um / vox)));
+                // bright_taken: where the exclusion took the voxel, 2 on a
+                // bright core, 1 on its growth.
+                const float* S = sm.data();
+                for (std::size_t p = 0; p < bright_taken.size(); ++p)
+                    bright_taken[p] = bright_taken[p] && !inside[p] ? (S[p] >= float(level) ? 2 : 1) : 0;
+                bright_margin = static_cast<int>(std::ceil(rep.wall_margin_um / vox));
                 rep.bright_level = level;
             }
         }
@@ -574,6 +611,18 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
         const std::size_t base = k * d.slice();
         for (std::size_t p = 0; p < d.slice(); ++p) dst[p] = (src[p] > t && (!in || inside[base + p])) ? 255 : 0;
     }
+    if (opt.keep_bright_glass &&
+        std::any_of(bright_taken.begin(), bright_taken.end(), [](uint8_t v) { return v != 0; })) {
+        res.bright_glass = Volume<uint8_t>(d, s, 0);
+        for (std::size_t k = 0; k < d.nz; ++k) {
+            const float t = static_cast<float>(rep.threshold_per_slice[k]);
+            const float* src = sm.slice(k);
+            const uint8_t* taken = bright_taken.data() + k * d.slice();
+            uint8_t* dst = res.bright_glass.slice(k);
+            for (std::size_t p = 0; p < d.slice(); ++p) dst[p] = (src[p] > t && taken[p]) ? 255 : 0;
+        }
+    }
+
     sm = Volume<float>();
     progress.report(0.7);
 
@@ -609,11 +658,27 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
     rep.glass_voxels = std::count_if(res.binary.values().begin(), res.binary.values().end(), [](uint8_t v) { return v != 0; });
     if (opt.measure_rings && rep.levels.bimodal && rep.glass_voxels > 0)
         res.rings = estimate_rings(gray, res.binary, in, rep.levels, rep.threshold_per_slice);
+    std::vector<uint8_t> splash_in;
+    if (!bright_taken.empty()) {
+        const std::vector<uint8_t> splash_taken = wall_splashes(bright_taken, d, bright_margin, 2.0 * bead_vox);
+        if (res.bright_glass.size()) {
+            uint8_t* B = res.bright_glass.data();
+            for (std::size_t p = 0; p < splash_taken.size(); ++p) B[p] = splash_taken[p] ? B[p] : 0;
+            if (std::none_of(B, B + splash_taken.size(), [](uint8_t v) { return v != 0; }))
+                res.bright_glass = Volume<uint8_t>();
+        }
+        if (opt.splash_mask && in) {
+            splash_in = inside;
+            for (std::size_t p = 0; p < splash_in.size(); ++p) splash_in[p] |= splash_taken[p];
+        }
+    }
+    bright_taken = std::vector<uint8_t>();
     if (opt.splash_mask && rep.levels.bimodal && rep.glass_voxels > 0) {
         const double scan = vox / double(std::max(1, opt.block_mean));
         SplashMaskReport sr;
-        res.splash_mask = splash_mask(gray, in, rep.threshold_per_slice,
-                                      residual_noise(DenoiseMethod::Gaussian, 1.5 * scan, rep.noise_sigma, s), sr, scan);
+        res.splash_mask =
+            splash_mask(gray, splash_in.empty() ? in : &splash_in, rep.threshold_per_slice,
+                        residual_noise(DenoiseMethod::Gaussian, 1.5 * scan, rep.noise_sigma, s), sr, scan);
         rep.splash_mask_level = sr.level;
         rep.splashes_masked = sr.splashes;
         rep.splash_mask_voxels = sr.voxels;

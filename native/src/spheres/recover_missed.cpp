@@ -14,22 +14,28 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <numbers>
 #include <vector>
 
 #include "preprocess/components.hpp"
+#include "tomodem/distance.hpp"
 #include "tomodem/spheres.hpp"
 
 namespace tomodem {
 
 BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadList& beads, double reference_radius_um,
-                                    double min_fraction) {
+                                    double min_fraction, const Volume<uint8_t>* bright_glass) {
     BeadList out;
     const Dims d = binary.dims();
     const Spacing s = binary.spacing();
     if (d.count() == 0 || !(reference_radius_um > 0)) return out;
+    const bool bright = bright_glass && bright_glass->dims() == d;
+    if (bright_glass && !bright) return out;
     const double margin = std::max({s.x, s.y, s.z});  // one detection voxel
     std::vector<uint8_t> left(binary.values().begin(), binary.values().end());
+    if (bright)
+        for (std::size_t p = 0; p < left.size(); ++p) left[p] = left[p] ? 1 : bright_glass->data()[p] ? 2 : 0;
     for (const Bead& b : beads) {
         const double r = b.radius_um + margin;
         if (!(r > 0) || !std::isfinite(r)) continue;
@@ -64,17 +70,65 @@ BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadLis
     const Components c = label_components(
         d, [&](std::size_t p) { return left[p] != 0; }, [](std::size_t) { return false; }, false);
     std::vector<std::array<double, 3>> sum(c.runs.size(), {0.0, 0.0, 0.0});  // per root run: voxel index sums
+    // With bright_glass: per root run, whether it holds bright glass, and its
+    // bounding box (index lo, hi per axis).
+    std::vector<uint8_t> has_bright(bright ? c.runs.size() : 0, 0);
+    std::vector<std::array<std::uint32_t, 6>> box(bright ? c.runs.size() : 0, {~0u, ~0u, ~0u, 0u, 0u, 0u});
     for (std::size_t r = 0; r + 1 < c.row_first.size(); ++r) {
         const double j = double(r % d.ny), k = double(r / d.ny);
         for (std::size_t t = c.row_first[r]; t < c.row_first[r + 1]; ++t) {
             const Run& run = c.runs[t];
             const double len = double(run.b - run.a + 1);
-            auto& q = sum[c.root[t]];
+            const std::uint32_t root = c.root[t];
+            auto& q = sum[root];
             q[0] += 0.5 * (double(run.a) + double(run.b)) * len, q[1] += j * len, q[2] += k * len;
+            if (!bright) continue;
+            const uint8_t* row = left.data() + r * d.nx;
+            if (!has_bright[root])
+                has_bright[root] = std::find(row + run.a, row + run.b + 1, uint8_t{2}) != row + run.b + 1;
+            auto& bx = box[root];
+            const std::uint32_t lo[3] = {run.a, std::uint32_t(r % d.ny), std::uint32_t(r / d.ny)};
+            const std::uint32_t hi[3] = {run.b, lo[1], lo[2]};
+            for (int a = 0; a < 3; ++a) bx[a] = std::min(bx[a], lo[a]), bx[3 + a] = std::max(bx[3 + a], hi[a]);
         }
     }
+    // A bead under a splash at the wall is a ball of glass with the splash on
+    // it: at most about two beads' volume within a box of 3 radii. The plate,
+    // the hole tube and the wall's fringe, with the beads on them, make far
+    // larger pieces.
+    const double max_voxels = 2.0 * bead_voxels, max_extent_um = 3.0 * reference_radius_um;
+    auto bead_sized = [&](std::size_t t) {
+        if (double(c.size[t]) > max_voxels) return false;
+        const auto& bx = box[t];
+        return double(bx[3] - bx[0] + 1) * s.x <= max_extent_um && double(bx[4] - bx[1] + 1) * s.y <= max_extent_um &&
+               double(bx[5] - bx[2] + 1) * s.z <= max_extent_um;
+    };
+    // The centre and radius of the largest ball inside piece t (box bx).
+    auto inscribed_start = [&](const Components& c, std::size_t t, const std::array<std::uint32_t, 6>& bx, Bead& b) {
+        // One voxel of air around the piece, so the ball stays inside it.
+        const Dims bd{bx[3] - bx[0] + 3, bx[4] - bx[1] + 3, bx[5] - bx[2] + 3};
+        Volume<uint8_t> piece(bd, s, 0);
+        for (std::size_t k = bx[2]; k <= bx[5]; ++k)
+            for (std::size_t j = bx[1]; j <= bx[4]; ++j) {
+                const std::size_t r = k * d.ny + j;
+                for (std::size_t u = c.row_first[r]; u < c.row_first[r + 1]; ++u) {
+                    if (c.root[u] != t) continue;
+                    uint8_t* row = piece.data() + piece.index(c.runs[u].a - bx[0] + 1, j - bx[1] + 1, k - bx[2] + 1);
+                    std::fill(row, row + (c.runs[u].b - c.runs[u].a + 1), uint8_t{255});
+                }
+            }
+        const Volume<float> dist = distance_map(piece);
+        const auto it = std::max_element(dist.values().begin(), dist.values().end());
+        if (it == dist.values().end() || !(*it > 0)) return;
+        const std::size_t q = static_cast<std::size_t>(it - dist.values().begin());
+        const std::size_t i = q % bd.nx, j = (q / bd.nx) % bd.ny, k = q / (bd.nx * bd.ny);
+        b.centre_um = {(double(i + bx[0]) - 0.5) * s.x, (double(j + bx[1]) - 0.5) * s.y,
+                       (double(k + bx[2]) - 0.5) * s.z};
+        b.radius_um = std::clamp(double(*it), 0.6 * reference_radius_um, reference_radius_um);
+    };
     for (std::size_t t = 0; t < c.runs.size(); ++t) {
         if (c.root[t] != t || double(c.size[t]) < min_voxels) continue;
+        if (bright && !(has_bright[t] && bead_sized(t))) continue;
         const double n = double(c.size[t]);
         Bead b;
         b.centre_um = {(sum[t][0] / n + 0.5) * s.x, (sum[t][1] / n + 0.5) * s.y, (sum[t][2] / n + 0.5) * s.z};
@@ -85,6 +139,11 @@ BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadLis
         // piece is at least a fifth of a bead: 0.585).
         const double piece_r = std::cbrt(3.0 * n * s.x * s.y * s.z / (4.0 * std::numbers::pi));
         b.radius_um = std::clamp(piece_r, 0.6 * reference_radius_um, reference_radius_um);
+        // A bead with a splash on it: the splash's glass pulls the centroid
+        // off the bead (`small`'s 146: 65 um, and its fit went 83 um off).
+        // The bead is the piece's thickest part: its largest inscribed ball
+        // (the paper's fit) starts the refinement there.
+        if (bright) inscribed_start(c, t, box[t], b);
         b.status = BeadStatus::Auto;
         out.push_back(b);
     }
@@ -93,9 +152,27 @@ BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadLis
 
 std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<uint8_t>& binary,
                            double reference_radius_um, double max_overlap, const RefineOptions& options,
-                           const std::function<RefineReport(BeadList&, const RefineOptions&)>& refine) {
+                           const std::function<RefineReport(BeadList&, const RefineOptions&)>& refine,
+                           const Volume<uint8_t>* bright_glass) {
     if (refined.interior_level.size() != beads.size()) return 0;
     BeadList cand = uncovered_glass_candidates(binary, beads, reference_radius_um);
+    const std::size_t n_glass = cand.size();
+    // Then the beads under a splash at the wall: the bright exclusion took
+    // most of their glass with the splash (`small`'s bead 146: 309 of its
+    // 1435 voxels stayed, too few for a bead). Where such a piece is also
+    // one of the glass candidates, the later fit is the same bead again and
+    // the overlap rule below leaves it out. One refinement for both: a
+    // second one cost `medium` at 1/2 65 ms more.
+    if (bright_glass && bright_glass->size()) {
+        // Only those that start within half a radius of a found bead are
+        // fitted (the touching rule below, with room for a start that is a
+        // splash's width off): a splash in the air cost the refinement as
+        // much as a bead beside a splash.
+        for (const Bead& c : uncovered_glass_candidates(binary, beads, reference_radius_um, 0.2, bright_glass))
+            if (std::any_of(beads.begin(), beads.end(),
+                            [&](const Bead& k) { return overlap_um(c, k) > -0.5 * reference_radius_um; }))
+                cand.push_back(c);
+    }
     if (cand.empty()) return 0;
     const std::size_t n0 = beads.size();
     std::int64_t next_id = 0;
@@ -108,6 +185,21 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
     // 1/2: 0.097 -> 0.087 s, the same fits to the third digit).
     o.rounds = std::min(o.rounds, 2);
     const RefineReport r = refine(beads, o);
+    // A candidate whose inside is far brighter than the beads' (more than
+    // their glass/air contrast above their median inside) is a splash, not a
+    // bead: glass is glass. On `medium` such fits read 216-221 gray for
+    // beads at 161 over air at 145; a bead under a splash, whose splash is
+    // modelled beside it, 171.
+    auto median = [](std::vector<double> v) {
+        std::erase_if(v, [](double x) { return !std::isfinite(x); });
+        if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+        std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+        return v[v.size() / 2];
+    };
+    const double inside = median(refined.interior_level), outside = median(refined.exterior_level);
+    const double brightest = std::isfinite(inside) && std::isfinite(outside) && inside > outside
+                                 ? inside + (inside - outside)
+                                 : std::numeric_limits<double>::infinity();
     // A candidate the refinement could not fit (no glass/air edge near it)
     // keeps its start values and NaN levels: not a bead. One that slid onto
     // a bead already in the list (or onto an earlier candidate) is that
@@ -119,9 +211,19 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
             if (overlap_um(c, k) > max_overlap * std::min(c.radius_um, k.radius_um)) return true;
         return false;
     };
+    // Beads rest on their neighbours: a bead under a splash at the wall is
+    // kept within a tenth of a radius of one (`medium`'s beads touch to 2
+    // um, `small`'s 146 at 2 um; splashes in the air above the pile, fitted
+    // as balls, lie 220-480 um from any).
+    auto touches = [&](const Bead& c) {
+        for (const Bead& k : kept)
+            if (overlap_um(c, k) > -0.1 * reference_radius_um) return true;
+        return false;
+    };
     for (std::size_t b = n0; b < beads.size(); ++b) {
         if (!(b < r.interior_level.size() && std::isfinite(r.interior_level[b]))) continue;
-        if (overlaps(beads[b])) continue;
+        if (r.interior_level[b] > brightest || overlaps(beads[b])) continue;
+        if (b - n0 >= n_glass && !touches(beads[b])) continue;
         kept.push_back(beads[b]);
         refined.interior_level.push_back(r.interior_level[b]);
         refined.exterior_level.push_back(r.exterior_level[b]);

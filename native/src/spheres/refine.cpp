@@ -246,8 +246,8 @@ void normal_equations(const JacobianValue* J, const double* w, const double* res
 // and the Jacobian row, both kept when the step is accepted, so the Huber
 // weights, the cost and the normal equations of the next iteration need
 // no further model evaluation.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double step_tol_um) {
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) Fit levenberg_marquardt(
+    const Shell& S, Fit p, bool fringe, int max_iter, double step_tol_um, bool hold_blur = false) {
     constexpr int np = 8;
     const std::size_t n = S.size();
     // Residuals of p and of the trial, Huber weights (update_weights sets them
@@ -298,6 +298,10 @@ Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double
             for (int c = 0; c <= r; ++c) H(r, c) = H(c, r) = h[r][c];
         }
         if (!fringe) H(5, 5) = 1.0, g(5) = 0.0;
+        if (hold_blur) {
+            for (int c = 0; c < np; ++c) H(4, c) = H(c, 4) = 0.0;
+            H(4, 4) = 1.0, g(4) = 0.0;
+        }
         bool improved = false, converged = false;
         for (int tries = 0; tries < 8 && !improved; ++tries) {
             Eigen::Matrix<double, 8, 8> Hd = H;
@@ -529,7 +533,7 @@ double first_shell_um(const RefineOptions& o, double voxel) {
 // One bead, one round: shells re-centred on the fit (see early below).
 template <class At>
 Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector<const Fit*>& nbrs, bool last,
-               bool use_mask = true, bool retry = true, bool use_blobs = true) {
+               bool use_mask = true, bool retry = true, bool use_blobs = true, bool hold_blur = false) {
     const RefineOptions& o = *job.opt;
     const double w0 = first_shell_um(o, job.voxel);
     // Samples within the margin of the wall are left out: the wall (far
@@ -673,7 +677,7 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
             solve_levels(S, p, o.fringe);
         }
         const Fit before = p;
-        p = levenberg_marquardt(S, p, o.fringe, 20, early ? 0.01 * job.voxel : 0.0);
+        p = levenberg_marquardt(S, p, o.fringe, 20, early ? 0.01 * job.voxel : 0.0, hold_blur && modelled);
         // A sphere that ran far out of reach of its start does not come
         // back: its next shell, centred on it, is wider still (a missed-bead
         // candidate on no bead: R 263 -> 647 -> 30,000 um, 40,000 samples a
@@ -705,6 +709,15 @@ Fit refine_one(const At& at, const Job& job, const Fit& start, const std::vector
     // What is left of a shell under a splash can let the blur run off (a
     // splash over a small bead): then the whole shell, splash and all.
     const bool blur_off = blur_low(p) || (job.blur_um > 0 && p.s > 1.5 * job.blur_um);
+    // A splash modelled beside a missed-bead candidate (RefineOptions::held:
+    // the recovery, whose candidates under a splash at the wall lost their
+    // glass to the bright exclusion) can take part of the bead's own blur
+    // (`small`'s 146: its fit 4 um from the truth, its blur 6 um for the
+    // scanner's 19): once more, the blur held at the scanner's. Not for the
+    // detected beads: there it kept a splash's piece at the wall (`medium`
+    // at 1/2, one false bead more, nothing else changed).
+    if (modelled && plausible(p) && blur_off && !hold_blur && o.held)
+        return refine_one(at, job, start, nbrs, last, use_mask, retry, use_blobs, true);
     if (modelled && (!plausible(p) || blur_off)) return refine_one(at, job, start, nbrs, last, true, retry, false);
     if (masked && (!plausible(p) || blur_off)) return refine_one(at, job, start, nbrs, last, false, retry, false);
     const bool ok = plausible(p);

@@ -208,6 +208,7 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
         // Rings and the splash mask serve the refinement only.
         po.measure_rings = opt.preprocess.measure_rings || (opt.refine && opt.ring_correction);
         po.splash_mask = opt.preprocess.splash_mask && opt.refine;
+        po.keep_bright_glass = opt.refine && opt.recover_missed;
         pre = preprocess(gray, po, progress.sub(0.05, 0.3, "preprocess"));
         rep.preprocess = pre.report;
         clock.done("preprocess");
@@ -334,14 +335,16 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
     // Bead ids are still the fit's labels here (1..n).
     const std::size_t fitted = res.beads.size();
     if (rep.refined && opt.recover_missed) {
-        rep.recovered = recover_missed(res.beads, rep.refine, binary, rep.fit.reference_radius_um, opt.max_overlap, ro,
-                                       [&](BeadList& beads, const RefineOptions& o) {
-                                           return src.refine(beads, o, gray.size() ? &gray : nullptr,
-                                                             progress.sub(0.95, 1.0, "recover"));
-                                       });
+        rep.recovered = recover_missed(
+            res.beads, rep.refine, binary, rep.fit.reference_radius_um, opt.max_overlap, ro,
+            [&](BeadList& beads, const RefineOptions& o) {
+                return src.refine(beads, o, gray.size() ? &gray : nullptr, progress.sub(0.95, 1.0, "recover"));
+            },
+            &pre.bright_glass);
         clock.done("recover_missed");
     }
     coarse_gray = Volume<float>();
+    pre.bright_glass = Volume<uint8_t>();
     // Each bead's fitted edge by id (drop_splashes below reorders the list).
     std::unordered_map<std::int64_t, EdgeLevels> edge_of;
     if (rep.refined)

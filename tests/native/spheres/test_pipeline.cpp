@@ -350,6 +350,40 @@ TEST(Segment, BrightSplashOnABeadDoesNotDeleteTheBead) {
     EXPECT_LT(m.max_c, 0.6);
 }
 
+// `small`'s bead 146 in miniature: a wide splash on a bead at the wall. The
+// bright exclusion grows the splash's core by the wall margin, the grown
+// blob meets the outside, and it leaves the inside with most of the bead's
+// glass; the recovery finds the bead in the glass the exclusion took, and
+// fits it beside its splash.
+TEST(Segment, BeadUnderASplashAtTheWallIsRecovered) {
+    SynthOptions o;
+    o.nx = o.ny = 72;
+    o.nz = 40;
+    o.wall_r = 30;
+    o.wall_thickness = 5;
+    o.fringe = 18;
+    // The first bead touches the wall, the second rests against it.
+    const std::vector<SynthBead> truth{{36 - 21, 36, 20, 9}, {36 - 2.5, 37, 20, 9.5}, {47, 22, 20, 9}};
+    auto g = render(truth, o);
+    // Splash: Gaussian blob of +70 gray, sigma 4 voxels, between the first
+    // bead's centre and the wall (at sigma 5 the bead is lost either way).
+    for (std::size_t k = 0; k < o.nz; ++k)
+        for (std::size_t j = 0; j < o.ny; ++j)
+            for (std::size_t i = 0; i < o.nx; ++i) {
+                const double q = std::pow(i + 0.5 - 10, 2) + std::pow(j + 0.5 - 36, 2) + std::pow(k + 0.5 - 20, 2);
+                g(i, j, k) += static_cast<float>(70.0 * std::exp(-0.5 * q / 16.0));
+            }
+    const auto r = run(g);
+    ASSERT_TRUE(r.report.preprocess.wall.found);
+    const Match m = match(truth, r.beads);
+    EXPECT_EQ(m.found, 3);
+    EXPECT_EQ(m.extra, 0);
+    EXPECT_LT(m.max_c, 0.6);
+    SegmentOptions without;
+    without.recover_missed = false;
+    EXPECT_EQ(match(truth, segment_volume(g, without).beads).found, 2);  // what the detection alone finds
+}
+
 }  // namespace
 }  // namespace tomodem
 

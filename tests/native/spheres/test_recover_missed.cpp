@@ -91,5 +91,46 @@ TEST(RecoverMissed, IgnoresPiecesSmallerThanAFifthOfABead) {
     EXPECT_TRUE(uncovered_glass_candidates(Volume<uint8_t>(), {}, 32.0).empty());
 }
 
+// The candidates in the glass the bright exclusion took: the pieces of the
+// binary and the bright glass together that hold bright glass and are
+// bead-sized, started at their largest inscribed ball (a splash's glass
+// beside the bead pulls the centroid off it); the plate's glass, a sheet,
+// is no candidate, nor is a piece of the binary alone (the first pass's).
+TEST(RecoverMissed, BrightGlassCandidatesAreBeadSizedAndStartInsideTheBead) {
+    const Dims d{40, 40, 40};
+    const Spacing s{4, 4, 4};
+    Volume<uint8_t> binary(d, s, 0), bright(d, s, 0);
+    const Volume<uint8_t> ball = testing::truth_binary({{20, 20, 20, 8}}, 40, 40, 40, 4.0);
+    // The ball: its glass below x = 17 taken with a splash (a 4 x 6 x 6
+    // block of glass next to it, x 8-11), the rest left in the binary.
+    for (std::size_t k = 0; k < d.nz; ++k)
+        for (std::size_t j = 0; j < d.ny; ++j)
+            for (std::size_t i = 0; i < d.nx; ++i) {
+                if (ball(i, j, k)) (i < 17 ? bright : binary)(i, j, k) = 255;
+                if (i >= 8 && i < 12 && j >= 17 && j < 23 && k >= 17 && k < 23) bright(i, j, k) = 255;
+            }
+    // The plate: a sheet of bright glass two voxels thick.
+    for (std::size_t j = 0; j < d.ny; ++j)
+        for (std::size_t i = 0; i < d.nx; ++i) bright(i, j, 0) = bright(i, j, 1) = 255;
+    // A piece of the binary alone, far from the bright glass.
+    for (std::size_t k = 30; k < 38; ++k)
+        for (std::size_t j = 30; j < 38; ++j)
+            for (std::size_t i = 30; i < 38; ++i) binary(i, j, k) = 255;
+    const BeadList cand = uncovered_glass_candidates(binary, {}, 32.0, 0.2, &bright);
+    ASSERT_EQ(cand.size(), 1u);
+    // The inscribed ball's centre, within a voxel of the bead's (the
+    // piece's centroid lies 1.4 voxels off towards the splash).
+    EXPECT_NEAR(cand[0].centre_um[0], 4 * 20.0, 4.0);
+    EXPECT_NEAR(cand[0].centre_um[1], 4 * 20.0, 4.0);
+    EXPECT_NEAR(cand[0].centre_um[2], 4 * 20.0, 4.0);
+    EXPECT_NEAR(cand[0].radius_um, 32.0, 4.0);
+    // Without bright glass, the binary's pieces (the ball's rest and the
+    // block) as before; bright glass on another grid: none.
+    EXPECT_EQ(uncovered_glass_candidates(binary, {}, 32.0).size(), 2u);
+    EXPECT_EQ(uncovered_glass_candidates(binary, {}, 32.0, 0.2, &ball).size(), 1u);
+    const Volume<uint8_t> other(Dims{10, 10, 10}, s, 255);
+    EXPECT_TRUE(uncovered_glass_candidates(binary, {}, 32.0, 0.2, &other).empty());
+}
+
 }  // namespace
 }  // namespace tomodem
