@@ -116,8 +116,10 @@ inline double overlap_um(const Bead& a, const Bead& b) {
 // max_overlap x the smaller radius, the flagged one (else the smaller) is a
 // fragment or a failed fit and is removed; 2 x max_overlap when the one to
 // remove is not flagged (pressed beads fuse over a wide contact).
-// Returns the number removed; the order of the others is kept.
-std::size_t drop_overlapping_beads(BeadList& beads, double max_overlap = 0.25);
+// Returns the number removed; the order of the others is kept. With
+// refined (the list's refinement report), its per-bead levels stay in step.
+struct RefineReport;
+std::size_t drop_overlapping_beads(BeadList& beads, double max_overlap = 0.25, RefineReport* refined = nullptr);
 
 struct RefineReport;
 // Removes the regions that are neither bead-sized nor glass: a radius far

@@ -485,7 +485,7 @@ SphereFitResult fit_spheres(LabelVolume& labels, const Volume<float>& dist, cons
     return res;
 }
 
-std::size_t drop_overlapping_beads(BeadList& beads, double max_overlap) {
+std::size_t drop_overlapping_beads(BeadList& beads, double max_overlap, RefineReport* refined) {
     std::vector<std::size_t> order(beads.size());
     std::iota(order.begin(), order.end(), std::size_t{0});
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -518,6 +518,15 @@ std::size_t drop_overlapping_beads(BeadList& beads, double max_overlap) {
     for (std::size_t b = 0; b < beads.size(); ++b)
         if (!drop[b]) kept.push_back(beads[b]);
     const std::size_t n = beads.size() - kept.size();
+    if (refined && refined->interior_level.size() == beads.size()) {
+        for (std::vector<double>* v : {&refined->interior_level, &refined->exterior_level, &refined->blur_um, &refined->fringe_gray}) {
+            if (v->size() != beads.size()) continue;
+            std::size_t w = 0;
+            for (std::size_t b = 0; b < beads.size(); ++b)
+                if (!drop[b]) (*v)[w++] = (*v)[b];
+            v->resize(w);
+        }
+    }
     beads = std::move(kept);
     return n;
 }

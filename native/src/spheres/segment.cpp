@@ -335,6 +335,11 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
     // Bead ids are still the fit's labels here (1..n).
     const std::size_t fitted = res.beads.size();
     if (rep.refined && opt.recover_missed) {
+        // The fits the overlap rule drops anyway go before the recovery: held
+        // as neighbours they would bend a candidate's fit and bar it (`medium`
+        // at 1/2: a piece of bead 71 over bead 44, which refined to 243 um
+        // for its 315 um and overlapped the piece).
+        rep.overlap_dropped += drop_overlapping_beads(res.beads, opt.max_overlap, &rep.refine);
         rep.recovered = recover_missed(
             res.beads, rep.refine, binary, rep.fit.reference_radius_um, opt.max_overlap, ro,
             [&](BeadList& beads, const RefineOptions& o) {
@@ -388,7 +393,7 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
             clock.done("aspherical_volume");
         }
     }
-    rep.overlap_dropped = drop_overlapping_beads(res.beads, opt.max_overlap);
+    rep.overlap_dropped += drop_overlapping_beads(res.beads, opt.max_overlap);
     if ((rep.overlap_dropped || rep.splashes_dropped) && res.labels.size()) {
         std::vector<std::uint32_t> to(fitted + 1, 0);
         for (std::size_t b = 0; b < res.beads.size(); ++b)

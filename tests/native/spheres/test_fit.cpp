@@ -316,5 +316,29 @@ TEST(DropOverlappingBeads, RemovesTheSmallerOfAnInterpenetratingPairOnly) {
     EXPECT_EQ(drop_overlapping_beads(none), 0u);
 }
 
+// With the list's refinement report, its per-bead levels follow the beads
+// (segment drops before the recovery of missed beads, whose held beads are
+// read from the report by position).
+TEST(DropOverlappingBeads, KeepsTheRefinementLevelsInStep) {
+    BeadList b{Bead{1, {0, 0, 0}, 10.0}, Bead{2, {12, 0, 0}, 7.0}, Bead{3, {40, 0, 0}, 9.0}};
+    RefineReport r;
+    r.interior_level = {161, 162, 163};
+    r.exterior_level = {145, 146, 147};
+    r.blur_um = {20, 21, 22};
+    r.fringe_gray = {1, 2, 3};
+    EXPECT_EQ(drop_overlapping_beads(b, 0.25, &r), 1u);
+    ASSERT_EQ(b.size(), 2u);
+    EXPECT_EQ(r.interior_level, (std::vector<double>{161, 163}));
+    EXPECT_EQ(r.exterior_level, (std::vector<double>{145, 147}));
+    EXPECT_EQ(r.blur_um, (std::vector<double>{20, 22}));
+    EXPECT_EQ(r.fringe_gray, (std::vector<double>{1, 3}));
+    // A report of another list is left as it is.
+    RefineReport other;
+    other.interior_level = {1, 2, 3, 4};
+    BeadList c{Bead{1, {0, 0, 0}, 10.0}, Bead{2, {12, 0, 0}, 7.0}};
+    EXPECT_EQ(drop_overlapping_beads(c, 0.25, &other), 1u);
+    EXPECT_EQ(other.interior_level.size(), 4u);
+}
+
 }  // namespace
 }  // namespace tomodem
