@@ -236,6 +236,10 @@ RefineReport refine_beads(const Volume<T>& gray, BeadList& beads, const RefineOp
 // file's calibration.
 RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spacing, BeadList& beads,
                                     const RefineOptions& options = {}, const Progress& progress = {});
+// ... through a reader already open (segment refines three times, and each
+// opening of `medium`'s 291 pages took 6 ms).
+RefineReport refine_beads_from_tiff(TiffSlabReader& reader, const Spacing& spacing, BeadList& beads,
+                                    const RefineOptions& options = {}, const Progress& progress = {});
 
 // A bead's edge as the refinement fitted it (RefineReport's per-bead levels).
 struct EdgeLevels {

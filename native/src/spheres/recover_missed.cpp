@@ -155,36 +155,6 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
                            const std::function<RefineReport(BeadList&, const RefineOptions&)>& refine,
                            const Volume<uint8_t>* bright_glass) {
     if (refined.interior_level.size() != beads.size()) return 0;
-    BeadList cand = uncovered_glass_candidates(binary, beads, reference_radius_um);
-    const std::size_t n_glass = cand.size();
-    // Then the beads under a splash at the wall: the bright exclusion took
-    // most of their glass with the splash (`small`'s bead 146: 309 of its
-    // 1435 voxels stayed, too few for a bead). Where such a piece is also
-    // one of the glass candidates, the later fit is the same bead again and
-    // the overlap rule below leaves it out. One refinement for both: a
-    // second one cost `medium` at 1/2 65 ms more.
-    if (bright_glass && bright_glass->size()) {
-        // Only those that start within half a radius of a found bead are
-        // fitted (the touching rule below, with room for a start that is a
-        // splash's width off): a splash in the air cost the refinement as
-        // much as a bead beside a splash.
-        for (const Bead& c : uncovered_glass_candidates(binary, beads, reference_radius_um, 0.2, bright_glass))
-            if (std::any_of(beads.begin(), beads.end(),
-                            [&](const Bead& k) { return overlap_um(c, k) > -0.5 * reference_radius_um; }))
-                cand.push_back(c);
-    }
-    if (cand.empty()) return 0;
-    const std::size_t n0 = beads.size();
-    std::int64_t next_id = 0;
-    for (const Bead& b : beads) next_id = std::max(next_id, b.id);
-    for (Bead& c : cand) c.id = ++next_id, beads.push_back(c);
-    RefineOptions o = options;
-    o.held = &refined;  // the found beads stay as they are, the candidates' neighbours
-    // The held beads do not move, so a candidate needs no rounds for its
-    // neighbours to settle: one from its start and the last (`medium` at
-    // 1/2: 0.097 -> 0.087 s, the same fits to the third digit).
-    o.rounds = std::min(o.rounds, 2);
-    const RefineReport r = refine(beads, o);
     // A candidate whose inside is far brighter than the beads' (more than
     // their glass/air contrast above their median inside) is a splash, not a
     // bead: glass is glass. On `medium` such fits read 216-221 gray for
@@ -200,40 +170,73 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
     const double brightest = std::isfinite(inside) && std::isfinite(outside) && inside > outside
                                  ? inside + (inside - outside)
                                  : std::numeric_limits<double>::infinity();
-    // A candidate the refinement could not fit (no glass/air edge near it)
-    // keeps its start values and NaN levels: not a bead. One that slid onto
-    // a bead already in the list (or onto an earlier candidate) is that
-    // bead again: left out here, so that the overlap rule after it cannot
-    // remove the found bead instead (`small` at full scale lost 2 of 299 so).
-    BeadList kept(beads.begin(), beads.begin() + static_cast<std::ptrdiff_t>(n0));
-    auto overlaps = [&](const Bead& c) {
-        for (const Bead& k : kept)
-            if (overlap_um(c, k) > max_overlap * std::min(c.radius_um, k.radius_um)) return true;
-        return false;
+    const std::size_t n_start = beads.size();
+    // One pass: the candidates fitted beside the beads of the list, held;
+    // with must_touch, kept only touching one of them.
+    auto fit_candidates = [&](const BeadList& cand, bool must_touch) {
+        if (cand.empty()) return;
+        const std::size_t n0 = beads.size();
+        std::int64_t next_id = 0;
+        for (const Bead& b : beads) next_id = std::max(next_id, b.id);
+        for (Bead c : cand) c.id = ++next_id, beads.push_back(c);
+        RefineOptions o = options;
+        o.held = &refined;  // the found beads stay as they are, the candidates' neighbours
+        // The held beads do not move, so a candidate needs no rounds for its
+        // neighbours to settle: one from its start and the last (`medium` at
+        // 1/2: 0.097 -> 0.087 s, the same fits to the third digit).
+        o.rounds = std::min(o.rounds, 2);
+        const RefineReport r = refine(beads, o);
+        // A candidate the refinement could not fit (no glass/air edge near it)
+        // keeps its start values and NaN levels: not a bead. One that slid onto
+        // a bead already in the list (or onto an earlier candidate) is that
+        // bead again: left out here, so that the overlap rule after it cannot
+        // remove the found bead instead (`small` at full scale lost 2 of 299 so).
+        BeadList kept(beads.begin(), beads.begin() + static_cast<std::ptrdiff_t>(n0));
+        auto overlaps = [&](const Bead& c) {
+            for (const Bead& k : kept)
+                if (overlap_um(c, k) > max_overlap * std::min(c.radius_um, k.radius_um)) return true;
+            return false;
+        };
+        // Beads rest on their neighbours: within a tenth of a radius
+        // (`medium`'s beads touch to 2 um, `small`'s 146 at 2 um; splashes
+        // in the air above the pile, fitted as balls, lie 220-480 um from any).
+        auto touches = [&](const Bead& c) {
+            for (const Bead& k : kept)
+                if (overlap_um(c, k) > -0.1 * reference_radius_um) return true;
+            return false;
+        };
+        for (std::size_t b = n0; b < beads.size(); ++b) {
+            if (!(b < r.interior_level.size() && std::isfinite(r.interior_level[b]))) continue;
+            if (r.interior_level[b] > brightest || overlaps(beads[b])) continue;
+            if (must_touch && !touches(beads[b])) continue;
+            kept.push_back(beads[b]);
+            refined.interior_level.push_back(r.interior_level[b]);
+            refined.exterior_level.push_back(r.exterior_level[b]);
+            refined.blur_um.push_back(r.blur_um[b]);
+            refined.fringe_gray.push_back(r.fringe_gray[b]);
+        }
+        refined.refined += kept.size() - n0;
+        beads = std::move(kept);
     };
-    // Beads rest on their neighbours: a bead under a splash at the wall is
-    // kept within a tenth of a radius of one (`medium`'s beads touch to 2
-    // um, `small`'s 146 at 2 um; splashes in the air above the pile, fitted
-    // as balls, lie 220-480 um from any).
-    auto touches = [&](const Bead& c) {
-        for (const Bead& k : kept)
-            if (overlap_um(c, k) > -0.1 * reference_radius_um) return true;
-        return false;
-    };
-    for (std::size_t b = n0; b < beads.size(); ++b) {
-        if (!(b < r.interior_level.size() && std::isfinite(r.interior_level[b]))) continue;
-        if (r.interior_level[b] > brightest || overlaps(beads[b])) continue;
-        if (b - n0 >= n_glass && !touches(beads[b])) continue;
-        kept.push_back(beads[b]);
-        refined.interior_level.push_back(r.interior_level[b]);
-        refined.exterior_level.push_back(r.exterior_level[b]);
-        refined.blur_um.push_back(r.blur_um[b]);
-        refined.fringe_gray.push_back(r.fringe_gray[b]);
+    fit_candidates(uncovered_glass_candidates(binary, beads, reference_radius_um), false);
+    // Then the beads under a splash at the wall: the bright exclusion took
+    // most of their glass with the splash (`small`'s bead 146: 309 of its
+    // 1435 voxels stayed, too few for a bead). After the first pass, whose
+    // beads now cover their glass and whose failed fits no longer lie beside
+    // these candidates (fitted together, one such took `small` seed 2's bead
+    // 75 to 172 um for its 243 at 1/2). Only those that start within half a
+    // radius of a found bead are fitted (the touching rule, with room for a
+    // start a splash's width off): a splash in the air cost the refinement
+    // as much as a bead beside a splash.
+    if (bright_glass && bright_glass->size()) {
+        BeadList near;
+        for (const Bead& c : uncovered_glass_candidates(binary, beads, reference_radius_um, 0.2, bright_glass))
+            if (std::any_of(beads.begin(), beads.end(),
+                            [&](const Bead& k) { return overlap_um(c, k) > -0.5 * reference_radius_um; }))
+                near.push_back(c);
+        fit_candidates(near, true);
     }
-    const std::size_t added = kept.size() - n0;
-    refined.refined += added;
-    beads = std::move(kept);
-    return added;
+    return beads.size() - n_start;
 }
 
 }  // namespace tomodem

@@ -1,21 +1,22 @@
 // Sub-voxel refinement of beads against the gray image; the model is in
 // tomodem/spheres.hpp.
 #include <algorithm>
-#include <exception>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <numeric>
 
 #include "core/rank_value.hpp"
 #include "splash_blob_fit.hpp"
-#include "wall_cut.hpp"
 #include "tomodem/container_fit.hpp"
 #include "tomodem/eigen.hpp"
 #include "tomodem/normal_cdf.hpp"
 #include "tomodem/preprocess.hpp"
 #include "tomodem/spheres.hpp"
+#include "wall_cut.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -1055,7 +1056,11 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
     // same bead lists; an 8-bit stack's ring takes a quarter of the budget.
     const double slice_mb = double(dims.slice()) * 4.0 / 1048576.0;
     const std::size_t H = std::min<std::size_t>(dims.nz, std::max<std::size_t>(need + 16, static_cast<std::size_t>(opt.slab_memory_mb / slice_mb)));
-    std::vector<T> ring(H * dims.slice());
+    // Not zeroed: only slices read into it are ever read (slot_slice), and
+    // a slot never read costs no page (zeroing the whole window cost each
+    // refinement of a few missed-bead candidates 2.7 ms on `medium`).
+    const std::unique_ptr<T[]> ring_buffer(new T[H * dims.slice()]);
+    T* const ring = ring_buffer.get();
     const RingLookup rings = opt.rings ? RingLookup(*opt.rings, dims, spacing) : RingLookup();
     std::vector<std::ptrdiff_t> slot_slice(H, -1);
     RefineReport rep;
@@ -1070,7 +1075,7 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
             return static_cast<double>(v);
         }
         void prefetch(std::size_t i, std::size_t j, std::size_t k) const { __builtin_prefetch(&ring[(k % H) * slice + j * nx + i]); }
-    } const at{ring.data(), H, dims.slice(), dims.nx, rings};
+    } const at{ring, H, dims.slice(), dims.nx, rings};
     const std::size_t coarse_kept = opt.coarse ? coarse_round(opt, job.voxel, cur, nbr, threads) : 0;
     const int rounds = std::max(1, opt.rounds);
     for (int r = 0; r < rounds; ++r) {
@@ -1106,7 +1111,7 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
 #pragma omp parallel for schedule(static) num_threads(threads)
             for (std::size_t m = 0; m < missing.size(); ++m) {
                 try {
-                    reader.read_raw(missing[m], 1, ring.data() + (missing[m] % H) * dims.slice());
+                    reader.read_raw(missing[m], 1, ring + (missing[m] % H) * dims.slice());
                 } catch (...) {
 #pragma omp critical(tomodem_refine_read_failure)
                     if (!failed) failed = std::current_exception();
@@ -1136,14 +1141,19 @@ RefineReport refine_from_slices(TiffSlabReader& reader, const Spacing& spacing, 
 
 RefineReport refine_beads_from_tiff(const std::string& path, const Spacing& spacing, BeadList& beads,
                                     const RefineOptions& opt, const Progress& progress) {
-    check_beads(beads);
     TiffSlabReader reader(path);
+    return refine_beads_from_tiff(reader, spacing, beads, opt, progress);
+}
+
+RefineReport refine_beads_from_tiff(TiffSlabReader& reader, const Spacing& spacing, BeadList& beads,
+                                    const RefineOptions& opt, const Progress& progress) {
+    check_beads(beads);
     switch (reader.info().type) {
         case VoxelType::U8: return refine_from_slices<std::uint8_t>(reader, spacing, beads, opt, progress);
         case VoxelType::U16: return refine_from_slices<std::uint16_t>(reader, spacing, beads, opt, progress);
         case VoxelType::F32: return refine_from_slices<float>(reader, spacing, beads, opt, progress);
     }
-    throw InvalidInput(path + ": unsupported voxel type");
+    throw InvalidInput("refine: unsupported voxel type of the stack");
 }
 
 }  // namespace tomodem

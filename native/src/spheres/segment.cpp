@@ -462,9 +462,9 @@ SegmentResult segment_file(const std::string& path, const SegmentOptions& opt, c
         }
         return out;
     };
-    src.refine = [path, sp](BeadList& beads, const RefineOptions& ro, const Volume<float>* full, const Progress& p) {
+    src.refine = [reader, sp](BeadList& beads, const RefineOptions& ro, const Volume<float>* full, const Progress& p) {
         if (full) return refine_beads(*full, beads, ro, p);
-        return refine_beads_from_tiff(path, sp, beads, ro, p);
+        return refine_beads_from_tiff(*reader, sp, beads, ro, p);
     };
     src.block = [reader, sp](std::array<std::ptrdiff_t, 3> lo, std::array<std::ptrdiff_t, 3> hi) {
         return read_gray_block(*reader, sp, lo, hi);
