@@ -549,6 +549,12 @@ std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double g
         const double in = refined.interior_level[b];
         const bool glass_edge = std::isfinite(in) && in - glass_level <= 0.4 * contrast;
         if (beads[b].radius_um < small && !glass_edge) continue;
+        // Whatever its size, an inside brighter than glass by more than the
+        // glass/void contrast is no glass bead: a piece of the bottom plate
+        // (190 gray) left inside, a splash refined as a ball (measured
+        // 1.07-7.4 contrasts on 21 scans, none a bead; beads under a splash
+        // read 0.42-0.65, with the splash fitted beside them 0.5).
+        if (std::isfinite(in) && in - glass_level > contrast) continue;
         kept.push_back(beads[b]);
     }
     const std::size_t dropped = n - kept.size();

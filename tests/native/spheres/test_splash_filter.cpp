@@ -1,6 +1,7 @@
 // drop_splashes (tomodem/spheres.hpp): a region far smaller than the list's
-// beads whose refined edge is not a glass bead's goes; small glass beads and
-// bright bead-sized beads stay.
+// beads whose refined edge is not a glass bead's goes, and any whose inside
+// is brighter than glass by more than the contrast; small glass beads and
+// bead-sized beads with a splash on them stay.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -39,15 +40,17 @@ TEST(SplashFilter, DropsSmallRegionsWithoutAGlassEdgeOnly) {
     l.add(201, 120.0, kNaN);           // small, refinement found no edge: noise or debris
     l.add(202, 130.0, kGlass + 20.0);  // small and brighter than glass: a splash
     l.add(203, 125.0, kGlass + 1.0);   // small glass bead: stays
-    l.add(204, 280.0, kGlass + 30.0);  // bead-sized with a splash on it: stays
+    l.add(204, 280.0, kGlass + 14.0);  // bead-sized with a splash on it (0.93 of the contrast): stays
     l.add(205, 270.0, kNaN);           // bead-sized whose refinement failed: stays
+    l.add(206, 280.0, kGlass + 20.0);  // bead-sized, brighter than glass by more than the contrast: the plate's glass
     const std::size_t dropped = drop_splashes(l.beads, l.refined, kGlass, kVoid);
-    EXPECT_EQ(dropped, 2u);
+    EXPECT_EQ(dropped, 3u);
     EXPECT_FALSE(has(l.beads, 201));
     EXPECT_FALSE(has(l.beads, 202));
     EXPECT_TRUE(has(l.beads, 203));
     EXPECT_TRUE(has(l.beads, 204));
     EXPECT_TRUE(has(l.beads, 205));
+    EXPECT_FALSE(has(l.beads, 206));
     EXPECT_EQ(l.beads.size(), 103u);
 }
 
