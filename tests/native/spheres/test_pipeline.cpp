@@ -322,22 +322,33 @@ namespace {
 // inside the container: only bright regions connected to the wall, plate or
 // tube are excluded, so the bead stays (with the margin the splash's exclusion
 // used to delete whole beads of the phantoms).
-TEST(Segment, BrightSplashOnABeadDoesNotDeleteTheBead) {
+// A 72 x 72 x 40 image in a container of radius 30 voxels (wall 5 voxels),
+// with the phase-contrast fringe: the splash tests' scene.
+SynthOptions walled_scene() {
     SynthOptions o;
     o.nx = o.ny = 72;
     o.nz = 40;
     o.wall_r = 30;
     o.wall_thickness = 5;
     o.fringe = 18;
+    return o;
+}
+
+// Adds a splash to g: a Gaussian blob of +70 gray, sigma voxels wide, at (x, y, z).
+void add_splash(Volume<float>& g, double x, double y, double z, double sigma) {
+    for (std::size_t k = 0; k < g.nz(); ++k)
+        for (std::size_t j = 0; j < g.ny(); ++j)
+            for (std::size_t i = 0; i < g.nx(); ++i) {
+                const double q = std::pow(i + 0.5 - x, 2) + std::pow(j + 0.5 - y, 2) + std::pow(k + 0.5 - z, 2);
+                g(i, j, k) += static_cast<float>(70.0 * std::exp(-0.5 * q / (sigma * sigma)));
+            }
+}
+
+TEST(Segment, BrightSplashOnABeadDoesNotDeleteTheBead) {
+    const SynthOptions o = walled_scene();
     const std::vector<SynthBead> truth{{30, 36, 20, 9.5}, {46, 38, 20, 9}};
     auto g = render(truth, o);
-    // Splash: Gaussian blob of +70 gray, sigma 3 voxels, at the first bead's centre.
-    for (std::size_t k = 0; k < o.nz; ++k)
-        for (std::size_t j = 0; j < o.ny; ++j)
-            for (std::size_t i = 0; i < o.nx; ++i) {
-                const double q = std::pow(i + 0.5 - 31, 2) + std::pow(j + 0.5 - 36, 2) + std::pow(k + 0.5 - 20, 2);
-                g(i, j, k) += static_cast<float>(70.0 * std::exp(-0.5 * q / 9.0));
-            }
+    add_splash(g, 31, 36, 20, 3);  // at the first bead's centre
     SegmentOptions so;
     so.keep_stages = true;
     const auto r = segment_volume(g, so);
@@ -356,23 +367,13 @@ TEST(Segment, BrightSplashOnABeadDoesNotDeleteTheBead) {
 // glass; the recovery finds the bead in the glass the exclusion took, and
 // fits it beside its splash.
 TEST(Segment, BeadUnderASplashAtTheWallIsRecovered) {
-    SynthOptions o;
-    o.nx = o.ny = 72;
-    o.nz = 40;
-    o.wall_r = 30;
-    o.wall_thickness = 5;
-    o.fringe = 18;
+    const SynthOptions o = walled_scene();
     // The first bead touches the wall, the second rests against it.
     const std::vector<SynthBead> truth{{36 - 21, 36, 20, 9}, {36 - 2.5, 37, 20, 9.5}, {47, 22, 20, 9}};
     auto g = render(truth, o);
-    // Splash: Gaussian blob of +70 gray, sigma 4 voxels, between the first
-    // bead's centre and the wall (at sigma 5 the bead is lost either way).
-    for (std::size_t k = 0; k < o.nz; ++k)
-        for (std::size_t j = 0; j < o.ny; ++j)
-            for (std::size_t i = 0; i < o.nx; ++i) {
-                const double q = std::pow(i + 0.5 - 10, 2) + std::pow(j + 0.5 - 36, 2) + std::pow(k + 0.5 - 20, 2);
-                g(i, j, k) += static_cast<float>(70.0 * std::exp(-0.5 * q / 16.0));
-            }
+    // Between the first bead's centre and the wall (at sigma 5 the bead is
+    // lost either way).
+    add_splash(g, 10, 36, 20, 4);
     const auto r = run(g);
     ASSERT_TRUE(r.report.preprocess.wall.found);
     const Match m = match(truth, r.beads);
