@@ -1,9 +1,9 @@
 // Sub-voxel refinement of beads against the gray image; the model is in
 // tomodem/spheres.hpp.
 #include <algorithm>
+#include <exception>
 #include <cmath>
 #include <cstdint>
-#include <exception>
 #include <limits>
 #include <memory>
 #include <numbers>
@@ -11,12 +11,12 @@
 
 #include "core/rank_value.hpp"
 #include "splash_blob_fit.hpp"
+#include "wall_cut.hpp"
 #include "tomodem/container_fit.hpp"
 #include "tomodem/eigen.hpp"
 #include "tomodem/normal_cdf.hpp"
 #include "tomodem/preprocess.hpp"
 #include "tomodem/spheres.hpp"
-#include "wall_cut.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -247,8 +247,8 @@ void normal_equations(const JacobianValue* J, const double* w, const double* res
 // and the Jacobian row, both kept when the step is accepted, so the Huber
 // weights, the cost and the normal equations of the next iteration need
 // no further model evaluation.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) Fit levenberg_marquardt(
-    const Shell& S, Fit p, bool fringe, int max_iter, double step_tol_um, bool hold_blur = false) {
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+Fit levenberg_marquardt(const Shell& S, Fit p, bool fringe, int max_iter, double step_tol_um, bool hold_blur = false) {
     constexpr int np = 8;
     const std::size_t n = S.size();
     // Residuals of p and of the trial, Huber weights (update_weights sets them
