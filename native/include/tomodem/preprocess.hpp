@@ -124,6 +124,11 @@ struct PreprocessReport {
     bool container_given = false;
     double wall_margin_um = 0;
     double bright_level = 0;              // plate / tube / splash exclusion level (0: none)
+    // The bottom plate's body, where no bead lies outside the hole: its
+    // slices [plate_slice_begin, plate_slice_end) of the detection grid (an
+    // empty range: none found) and the hole's radius about the wall's axis.
+    std::size_t plate_slice_begin = 0, plate_slice_end = 0;
+    double plate_hole_radius_um = 0;
     double residual_noise = 0;            // noise sd left by the denoiser
     double bead_radius_um = 0;
     bool bead_radius_overridden = false;

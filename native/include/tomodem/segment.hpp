@@ -85,6 +85,7 @@ struct SegmentReport {
     std::size_t beads = 0;
     std::size_t overlap_dropped = 0;  // fragments removed after the fit (drop_overlapping_beads)
     std::size_t splashes_dropped = 0; // small regions that are not glass, removed after refinement (drop_splashes)
+    std::size_t plate_dropped = 0;    // fits centred in the bottom plate's body outside the hole (pieces of the plate)
     std::size_t recovered = 0;        // beads found in glass no detected bead covered (SegmentOptions::recover_missed)
     double ring_max_gray = 0;         // largest ring offset taken out before the refinement (0: none)
     std::size_t aspherical_fits = 0;  // beads flagged aspherical by their refined fit (flag_aspherical_fits)
@@ -111,6 +112,13 @@ struct SegmentResult {
 // fewer than 3 slices, rows or columns, or an all-glass binary.
 SegmentResult segment_file(const std::string& path, const SegmentOptions& options = {},
                            const Progress& progress = {});
+
+// No bead lies in the bottom plate's body outside its hole (PreprocessReport::
+// plate_slice_begin, plate_slice_end, plate_hole_radius_um, on the detection
+// grid of spacing det): drops the beads centred there, a slice in from
+// either end of the body (segment does so after the refinement). Returns
+// how many.
+std::size_t drop_beads_in_plate(BeadList& beads, const PreprocessReport& pre, const Spacing& det);
 
 // From a volume in memory (its spacing is used unless options.voxel_um is set).
 template <class T>

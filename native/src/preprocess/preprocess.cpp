@@ -372,6 +372,56 @@ void grow_cube(std::vector<uint8_t>& bright, const Dims& d, int margin) {
     bright.swap(out);
 }
 
+// The bottom plate's body (PreprocessReport::plate_slice_begin, ...): the
+// slices whose inside is mostly the plate, their median above glass +
+// (level - glass) / 2 (a slice of beads and air has its median between air
+// and glass), and the hole in them: the radius about the wall's axis out to
+// which the slices' median by ring of one voxel stays under that test.
+void find_plate_body(const Volume<float>& sm, const std::vector<uint8_t>& inside, double level, double glass,
+                     PreprocessReport& rep) {
+    const Dims d = sm.dims();
+    const Spacing s = sm.spacing();
+    const double test = glass + 0.5 * (level - glass);
+    std::vector<float> v;
+    std::size_t lo = d.nz, hi = 0;
+    for (std::size_t k = 0; k < d.nz; ++k) {
+        v.clear();
+        const float* S = sm.slice(k);
+        const uint8_t* in = inside.data() + k * d.slice();
+        const std::size_t step = std::max<std::size_t>(1, d.slice() / 20000);
+        for (std::size_t p = 0; p < d.slice(); p += step)
+            if (in[p]) v.push_back(S[p]);
+        if (v.size() < 100) continue;
+        std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+        if (v[v.size() / 2] > test) lo = std::min(lo, k), hi = k + 1;
+    }
+    if (hi <= lo) return;
+    // Rings of one voxel about the axis, over the plate's slices.
+    const double vox = std::min(s.x, s.y);
+    std::vector<std::vector<float>> ring(static_cast<std::size_t>(rep.wall.inner_radius_vox * s.x / vox) + 2);
+    const std::size_t kstep = std::max<std::size_t>(1, (hi - lo) / 16);
+    for (std::size_t k = lo; k < hi; k += kstep) {
+        const double cx = rep.wall.cx(double(k)), cy = rep.wall.cy(double(k));
+        const float* S = sm.slice(k);
+        const uint8_t* in = inside.data() + k * d.slice();
+        for (std::size_t j = 0; j < d.ny; ++j)
+            for (std::size_t i = 0; i < d.nx; ++i) {
+                if (!in[j * d.nx + i]) continue;
+                const double r = std::hypot((double(i) + 0.5 - cx) * s.x, (double(j) + 0.5 - cy) * s.y) / vox;
+                const auto b = static_cast<std::size_t>(r);
+                if (b < ring.size()) ring[b].push_back(S[j * d.nx + i]);
+            }
+    }
+    std::size_t b = 0;
+    for (; b < ring.size(); ++b) {
+        if (ring[b].size() < 8) continue;
+        std::nth_element(ring[b].begin(), ring[b].begin() + std::ptrdiff_t(ring[b].size() / 2), ring[b].end());
+        if (ring[b][ring[b].size() / 2] > test) break;
+    }
+    rep.plate_slice_begin = lo, rep.plate_slice_end = hi;
+    rep.plate_hole_radius_um = double(b) * vox;
+}
+
 // Voxels at least as bright as half way from the interior to the wall, grown
 // by margin voxels, that belong to the container: the grown bright regions
 // connected to the excluded outside (the plate, the hole tube; a plate barely
@@ -530,6 +580,7 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
             const auto L = isodata_levels(sample_inside(sm, &inside, 0, d.nz, 4000000));
             const double level = 0.5 * (std::max(L.glass_level, L.threshold) + rep.wall.wall_level);
             if (rep.wall.wall_level > L.glass_level) {
+                find_plate_body(sm, inside, level, std::max(L.glass_level, L.threshold), rep);
                 // What the exclusion takes: the splashes at the wall among it
                 // go to the splash mask and (keep_bright_glass) their glass to
                 // the recovery of missed beads (wall_splashes below).

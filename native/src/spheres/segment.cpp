@@ -393,8 +393,9 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
             clock.done("aspherical_volume");
         }
     }
+    rep.plate_dropped = drop_beads_in_plate(res.beads, pre.report, det_sp);
     rep.overlap_dropped += drop_overlapping_beads(res.beads, opt.max_overlap);
-    if ((rep.overlap_dropped || rep.splashes_dropped) && res.labels.size()) {
+    if ((rep.overlap_dropped || rep.splashes_dropped || rep.plate_dropped) && res.labels.size()) {
         std::vector<std::uint32_t> to(fitted + 1, 0);
         for (std::size_t b = 0; b < res.beads.size(); ++b)
             if (res.beads[b].id >= 1 && std::size_t(res.beads[b].id) <= fitted) to[res.beads[b].id] = std::uint32_t(b + 1);
@@ -407,6 +408,21 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
 }
 
 }  // namespace
+
+// A fit centred in the plate's body is a piece of the plate that the
+// bright exclusion left inside where the plate is barely brighter than its
+// level (`small` seed 4: the plate's blurred underside, 6 false beads).
+std::size_t drop_beads_in_plate(BeadList& beads, const PreprocessReport& pre, const Spacing& det) {
+    if (pre.plate_slice_end < pre.plate_slice_begin + 3 || !pre.wall.found) return 0;
+    const std::size_t n = beads.size();
+    std::erase_if(beads, [&](const Bead& b) {
+        const double k = b.centre_um[2] / det.z - 0.5;
+        if (!(k > double(pre.plate_slice_begin) + 1 && k < double(pre.plate_slice_end) - 1)) return false;
+        const double dx = b.centre_um[0] - pre.wall.cx(k) * det.x, dy = b.centre_um[1] - pre.wall.cy(k) * det.y;
+        return std::hypot(dx, dy) > pre.plate_hole_radius_um;
+    });
+    return n - beads.size();
+}
 
 SegmentResult segment_file(const std::string& path, const SegmentOptions& opt, const Progress& progress) {
     auto reader = std::make_shared<TiffSlabReader>(path);
@@ -585,6 +601,10 @@ nlohmann::json to_json(const PreprocessReport& r) {
     }
     j["wall_margin_um"] = r.wall_margin_um;
     j["bright_exclusion_level_gray"] = r.bright_level;
+    if (r.plate_slice_end > r.plate_slice_begin) {
+        j["plate_slices"] = {r.plate_slice_begin, r.plate_slice_end};
+        j["plate_hole_radius_um"] = r.plate_hole_radius_um;
+    }
     j["residual_noise_gray"] = r.residual_noise;
     j["bead_radius_um"] = r.bead_radius_um;
     j["bead_radius_overridden"] = r.bead_radius_overridden;
@@ -640,6 +660,7 @@ nlohmann::json to_json(const SegmentReport& r) {
     j["counts"]["flagged_aspherical_fit"] = r.aspherical_fits;
     j["counts"]["aspherical_sized_by_volume"] = r.aspherical_sized;
     j["counts"]["dropped_splashes"] = r.splashes_dropped;
+    j["counts"]["dropped_in_plate"] = r.plate_dropped;
     j["refined"] = r.refined;
     if (r.refined) j["refine"] = to_json(r.refine);
     if (r.refined) j["refine"]["ring_max_gray"] = r.ring_max_gray;

@@ -361,6 +361,26 @@ TEST(Segment, BrightSplashOnABeadDoesNotDeleteTheBead) {
     EXPECT_LT(m.max_c, 0.6);
 }
 
+// A fit centred in the plate's body outside its hole goes; one in the hole,
+// one above the plate and one in its first or last slice stay.
+TEST(Segment, FitsInsideThePlatesBodyAreDropped) {
+    PreprocessReport pre;
+    pre.wall.found = true;
+    pre.wall.cx0 = pre.wall.cy0 = 40;  // the axis at (400, 400) um, 10 um voxels
+    pre.plate_slice_begin = 0, pre.plate_slice_end = 30;
+    pre.plate_hole_radius_um = 100;
+    const Spacing det{10, 10, 10};
+    BeadList beads{Bead{1, {600, 400, 150}, 40}, Bead{2, {450, 420, 150}, 40}, Bead{3, {600, 400, 350}, 40},
+                   Bead{4, {600, 400, 5}, 40}, Bead{5, {600, 400, 298}, 40}};
+    EXPECT_EQ(drop_beads_in_plate(beads, pre, det), 1u);
+    ASSERT_EQ(beads.size(), 4u);
+    EXPECT_EQ(beads[0].id, 2);
+    PreprocessReport none = pre;
+    none.plate_slice_end = 0;  // no plate found
+    BeadList b{Bead{1, {600, 400, 150}, 40}};
+    EXPECT_EQ(drop_beads_in_plate(b, none, det), 0u);
+}
+
 // `small`'s bead 146 in miniature: a wide splash on a bead at the wall. The
 // bright exclusion grows the splash's core by the wall margin, the grown
 // blob meets the outside, and it leaves the inside with most of the bead's

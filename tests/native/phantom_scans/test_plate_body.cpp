@@ -1,0 +1,37 @@
+// The detection's estimates on rendered phantoms, where the truth of the
+// scene is known (this folder links every concern: the phantom renders, the
+// preprocessing measures).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+
+#include "tomodem/phantom.hpp"
+#include "tomodem/preprocess.hpp"
+
+namespace tomodem {
+namespace {
+
+// The bottom plate's body: the slices whose inside is mostly the plate, and
+// the hole in them, on the `tiny` phantom (50 um voxels; its plate spans z
+// 150-650 um, the hole's radius 375 um). segment drops the fits centred in
+// the body outside the hole (drop_beads_in_plate).
+TEST(PlateBody, FoundWithItsHoleOnTheTinyPhantom) {
+    const PhantomSpec spec = phantom_preset("tiny");
+    const PhantomScene scene = build_phantom_scene(spec);
+    const Volume<std::uint8_t> u8 = render_volume(scene, spec.render, spec.seed);
+    Volume<float> g(u8.dims(), u8.spacing());
+    std::copy(u8.values().begin(), u8.values().end(), g.data());
+    const auto r = preprocess(g, {});
+    ASSERT_TRUE(r.report.wall.found);
+    const double vz = g.spacing().z, top = scene.container.bottom_point_um[2];
+    const double bottom = top - scene.container.hole_depth_um;
+    ASSERT_GE(r.report.plate_slice_end, r.report.plate_slice_begin + 4);
+    EXPECT_GE(double(r.report.plate_slice_begin) * vz, bottom - vz);   // within the body
+    EXPECT_LE(double(r.report.plate_slice_end) * vz, top + vz);
+    EXPECT_GE(r.report.plate_hole_radius_um, scene.container.hole_radius_um);  // the whole hole
+    EXPECT_LE(r.report.plate_hole_radius_um, scene.container.hole_radius_um + 2 * vz);
+}
+
+}  // namespace
+}  // namespace tomodem
