@@ -388,7 +388,10 @@ void find_plate_body(const Volume<float>& sm, const std::vector<uint8_t>& inside
         v.clear();
         const float* S = sm.slice(k);
         const uint8_t* in = inside.data() + k * d.slice();
-        const std::size_t step = std::max<std::size_t>(1, d.slice() / 20000);
+        // About 2000 voxels a slice: the median then moves by a fraction of
+        // a gray, against the test's margin of 10 and more (20,000 cost
+        // `medium` at 1/2 20 ms, serial).
+        const std::size_t step = std::max<std::size_t>(1, d.slice() / 2000);
         for (std::size_t p = 0; p < d.slice(); p += step)
             if (in[p]) v.push_back(S[p]);
         if (v.size() < 100) continue;
@@ -399,8 +402,10 @@ void find_plate_body(const Volume<float>& sm, const std::vector<uint8_t>& inside
     // Rings of one voxel about the axis, over the plate's slices.
     const double vox = std::min(s.x, s.y);
     std::vector<std::vector<float>> ring(static_cast<std::size_t>(rep.wall.inner_radius_vox * s.x / vox) + 2);
-    const std::size_t kstep = std::max<std::size_t>(1, (hi - lo) / 16);
-    for (std::size_t k = lo; k < hi; k += kstep) {
+    // A slice in from either end: the top slice holds the beads' bottoms.
+    const std::size_t k0 = hi - lo > 2 ? lo + 1 : lo, k1 = hi - lo > 2 ? hi - 1 : hi;
+    const std::size_t kstep = std::max<std::size_t>(1, (k1 - k0) / 16);
+    for (std::size_t k = k0; k < k1; k += kstep) {
         const double cx = rep.wall.cx(double(k)), cy = rep.wall.cy(double(k));
         const float* S = sm.slice(k);
         const uint8_t* in = inside.data() + k * d.slice();

@@ -30,7 +30,7 @@ TEST(PlateBody, FoundWithItsHoleOnTheTinyPhantom) {
     EXPECT_GE(double(r.report.plate_slice_begin) * vz, bottom - vz);   // within the body
     EXPECT_LE(double(r.report.plate_slice_end) * vz, top + vz);
     EXPECT_GE(r.report.plate_hole_radius_um, scene.container.hole_radius_um);  // the whole hole
-    EXPECT_LE(r.report.plate_hole_radius_um, scene.container.hole_radius_um + 2 * vz);
+    EXPECT_LE(r.report.plate_hole_radius_um, scene.container.hole_radius_um + 3 * vz);  // the tube's blur, 2.5 voxels here
 }
 
 }  // namespace
