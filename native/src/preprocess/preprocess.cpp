@@ -382,18 +382,12 @@ void find_plate_body(const Volume<float>& sm, const std::vector<uint8_t>& inside
     const Dims d = sm.dims();
     const Spacing s = sm.spacing();
     const double test = glass + 0.5 * (level - glass);
-    std::vector<float> v;
     std::size_t lo = d.nz, hi = 0;
     for (std::size_t k = 0; k < d.nz; ++k) {
-        v.clear();
-        const float* S = sm.slice(k);
-        const uint8_t* in = inside.data() + k * d.slice();
         // About 2000 voxels a slice: the median then moves by a fraction of
         // a gray, against the test's margin of 10 and more (20,000 cost
         // `medium` at 1/2 20 ms, serial).
-        const std::size_t step = std::max<std::size_t>(1, d.slice() / 2000);
-        for (std::size_t p = 0; p < d.slice(); p += step)
-            if (in[p]) v.push_back(S[p]);
+        std::vector<float> v = sample_inside(sm, &inside, k, k + 1, 2000);
         if (v.size() < 100) continue;
         std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
         if (v[v.size() / 2] > test) lo = std::min(lo, k), hi = k + 1;
@@ -439,7 +433,7 @@ void find_plate_body(const Volume<float>& sm, const std::vector<uint8_t>& inside
 std::vector<uint8_t> exclude_bright(const Volume<float>& sm, std::vector<uint8_t>& inside, float level, int margin) {
     const Dims d = sm.dims();
     const auto nz = static_cast<std::ptrdiff_t>(d.nz);
-    const std::size_t nx = d.nx, ny = d.ny, sz = d.slice();
+    const std::size_t nx = d.nx, sz = d.slice();
     std::vector<uint8_t> bright(d.count(), 0);
     const float* S = sm.data();
 #pragma omp parallel for schedule(static)
@@ -590,14 +584,13 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
                 // go to the splash mask and (keep_bright_glass) their glass to
                 // the recovery of missed beads (wall_splashes below).
                 if (opt.keep_bright_glass || opt.splash_mask) bright_taken = inside;
-                splash_core = exclude_bright(sm, inside, static_cast<float>(level),
-                               static_cast<int>(std::ceil(rep.wall_margin_um / vox)));
+                bright_margin = static_cast<int>(std::ceil(rep.wall_margin_um / vox));
+                splash_core = exclude_bright(sm, inside, static_cast<float>(level), bright_margin);
                 // bright_taken: where the exclusion took the voxel, 2 on a
                 // bright core, 1 on its growth.
                 const float* S = sm.data();
                 for (std::size_t p = 0; p < bright_taken.size(); ++p)
                     bright_taken[p] = bright_taken[p] && !inside[p] ? (S[p] >= float(level) ? 2 : 1) : 0;
-                bright_margin = static_cast<int>(std::ceil(rep.wall_margin_um / vox));
                 rep.bright_level = level;
             }
         }

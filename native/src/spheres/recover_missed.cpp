@@ -103,8 +103,9 @@ BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadLis
         return double(bx[3] - bx[0] + 1) * s.x <= max_extent_um && double(bx[4] - bx[1] + 1) * s.y <= max_extent_um &&
                double(bx[5] - bx[2] + 1) * s.z <= max_extent_um;
     };
-    // The centre and radius of the largest ball inside piece t (box bx).
-    auto inscribed_start = [&](const Components& c, std::size_t t, const std::array<std::uint32_t, 6>& bx, Bead& b) {
+    // The centre and radius of the largest ball inside piece t.
+    auto inscribed_start = [&](std::size_t t, Bead& b) {
+        const auto& bx = box[t];
         // One voxel of air around the piece, so the ball stays inside it.
         const Dims bd{bx[3] - bx[0] + 3, bx[4] - bx[1] + 3, bx[5] - bx[2] + 3};
         Volume<uint8_t> piece(bd, s, 0);
@@ -143,7 +144,7 @@ BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadLis
         // off the bead (`small`'s 146: 65 um, and its fit went 83 um off).
         // The bead is the piece's thickest part: its largest inscribed ball
         // (the paper's fit) starts the refinement there.
-        if (bright) inscribed_start(c, t, box[t], b);
+        if (bright) inscribed_start(t, b);
         b.status = BeadStatus::Auto;
         out.push_back(b);
     }
