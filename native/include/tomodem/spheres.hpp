@@ -129,7 +129,12 @@ struct RefineReport;
 // contrast (a splash, or blurred bright debris, reads as a small bright
 // ball). A small glass bead refines to the glass level and stays. Needs the
 // per-bead levels of refine_beads (same order as beads); returns the count.
-std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double glass_level, double void_level);
+// With splashes (PreprocessResult::splash_blobs), a fit without a glass
+// edge (refinement failed, or no phase-contrast fringe: under a quarter of
+// the list's median) centred within half its radius of a splash blob goes
+// too: the splash itself, in the air between beads, refined as a ball.
+std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double glass_level, double void_level,
+                          const std::vector<SplashBlob>* splashes = nullptr);
 
 // Flags as aspherical (status Flagged, reason "aspherical") the `auto` beads
 // of at least min_radius_voxels whose refined edge fits a sphere far worse

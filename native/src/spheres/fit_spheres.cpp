@@ -1,12 +1,14 @@
 // Regions to spheres: statistics, merge, split, flags; see tomodem/spheres.hpp.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <numeric>
 #include <unordered_map>
 
 #include "tomodem/eigen.hpp"
+#include "tomodem/preprocess.hpp"
 #include "tomodem/spheres.hpp"
 
 namespace tomodem {
@@ -531,10 +533,40 @@ std::size_t drop_overlapping_beads(BeadList& beads, double max_overlap, RefineRe
     return n;
 }
 
-std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double glass_level, double void_level) {
+std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double glass_level, double void_level,
+                          const std::vector<SplashBlob>* splashes) {
     const std::size_t n = beads.size();
     const double contrast = glass_level - void_level;
     if (n < 10 || refined.interior_level.size() != n || !(contrast > 0)) return 0;
+    // A glass/air edge has the phase-contrast fringe (refine.cpp's f): the
+    // beads' median is 61-66 gray on the phantoms, spread 2-3 at 27.5 um
+    // voxels, 35-48 at 50 um (spread 9-13). A splash lying in the air between
+    // beads, refined as a ball, has none (-24 to 0.1 gray over 20 runs of
+    // seeds 1-4, ring-20 and the 50 um scans) and sits on its splash's blob
+    // (0.03-0.38 of its radius from the blob's centre); the poorly fitted
+    // beads with as little fringe lay 1.8 radii and more from the nearest
+    // blob. Off where the fringe is not fitted (all zero).
+    std::vector<double> f;
+    if (refined.fringe_gray.size() == n)
+        for (double v : refined.fringe_gray)
+            if (std::isfinite(v)) f.push_back(v);
+    double fringe_floor = -std::numeric_limits<double>::infinity();
+    if (f.size() >= 10) {
+        std::nth_element(f.begin(), f.begin() + std::ptrdiff_t(f.size() / 2), f.end());
+        if (f[f.size() / 2] > 0) fringe_floor = 0.25 * f[f.size() / 2];
+    }
+    auto on_a_splash = [&](std::size_t b) {
+        if (!splashes) return false;
+        const double in = refined.interior_level[b];
+        const bool edgeless = !std::isfinite(in) || (refined.fringe_gray.size() == n && refined.fringe_gray[b] < fringe_floor);
+        if (!edgeless) return false;
+        for (const SplashBlob& s : *splashes) {
+            const double dx = s.centre_um[0] - beads[b].centre_um[0], dy = s.centre_um[1] - beads[b].centre_um[1],
+                         dz = s.centre_um[2] - beads[b].centre_um[2];
+            if (dx * dx + dy * dy + dz * dz < 0.25 * beads[b].radius_um * beads[b].radius_um) return true;
+        }
+        return false;
+    };
     std::vector<double> r(n);
     for (std::size_t b = 0; b < n; ++b) r[b] = beads[b].radius_um;
     std::nth_element(r.begin(), r.begin() + n / 2, r.end());
@@ -555,6 +587,7 @@ std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double g
         // 1.07-7.4 contrasts on 21 scans, none a bead; beads under a splash
         // read 0.42-0.65, with the splash fitted beside them 0.5).
         if (std::isfinite(in) && in - glass_level > contrast) continue;
+        if (on_a_splash(b)) continue;
         kept.push_back(beads[b]);
     }
     const std::size_t dropped = n - kept.size();

@@ -360,7 +360,7 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
     else pre.binary = Volume<uint8_t>();
     if (rep.refined) {
         rep.splashes_dropped = drop_splashes(res.beads, rep.refine, pre.report.levels.glass_level,
-                                             pre.report.levels.void_level);
+                                             pre.report.levels.void_level, &pre.splash_blobs);
     }
     if (rep.refined) {
         std::vector<uint8_t> was_auto(res.beads.size());

@@ -1,12 +1,14 @@
 // drop_splashes (tomodem/spheres.hpp): a region far smaller than the list's
 // beads whose refined edge is not a glass bead's goes, and any whose inside
-// is brighter than glass by more than the contrast; small glass beads and
-// bead-sized beads with a splash on them stay.
+// is brighter than glass by more than the contrast, and a fit without a glass
+// edge centred on a splash blob; small glass beads, bead-sized beads with a
+// splash on them and poorly fitted beads away from splashes stay.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
+#include "tomodem/preprocess.hpp"
 #include "tomodem/spheres.hpp"
 
 namespace tomodem {
@@ -17,7 +19,7 @@ constexpr double kGlass = 160.0, kVoid = 145.0, kNaN = std::numeric_limits<doubl
 struct Listed {
     BeadList beads;
     RefineReport refined;
-    void add(std::int64_t id, double r, double interior) {
+    void add(std::int64_t id, double r, double interior, double fringe = 62.0) {
         Bead b;
         b.id = id;
         b.radius_um = r;
@@ -25,6 +27,7 @@ struct Listed {
         beads.push_back(b);
         refined.interior_level.push_back(interior);
         refined.exterior_level.push_back(kVoid);
+        refined.fringe_gray.push_back(std::isfinite(interior) ? fringe : kNaN);
     }
 };
 
@@ -66,6 +69,45 @@ TEST(SplashFilter, LeavesShortListsAndMissingLevelsAlone) {
     EXPECT_EQ(drop_splashes(m.beads, none, kGlass, kVoid), 0u);
     EXPECT_EQ(drop_splashes(m.beads, m.refined, kGlass, kGlass), 0u);  // no contrast: nothing to judge by
     EXPECT_EQ(drop_splashes(m.beads, m.refined, kGlass, kVoid), 1u);
+}
+
+SplashBlob blob_at(const Bead& b, double dx_um) {
+    SplashBlob s;
+    s.centre_um = {b.centre_um[0] + dx_um, b.centre_um[1], b.centre_um[2]};
+    s.amplitude_gray = 45.0, s.sigma_um = 80.0;
+    return s;
+}
+
+// A splash in the air between beads, refined as a ball, has no glass/air
+// fringe and sits on its splash's blob: it goes. A bead with a splash on it
+// keeps its fringe; a poorly fitted bead without one lies far from any blob.
+TEST(SplashFilter, DropsEdgelessFitsOnASplashBlob) {
+    Listed l;
+    for (int k = 0; k < 100; ++k) l.add(k + 1, 275.0 + 27.0 * std::sin(0.7 * k), kGlass, 62.0 + 2.0 * std::cos(k));
+    l.add(301, 200.0, kGlass + 6.0, -9.0);  // no fringe, on a blob: the splash
+    l.add(302, 190.0, kNaN);                // refinement failed, on a blob: the splash
+    l.add(303, 280.0, kGlass + 8.0, 60.0);  // fringe, a blob on its edge: a bead under a splash
+    l.add(304, 260.0, kGlass, -60.0);       // no fringe, no blob near: a bead fitted poorly stays
+    l.add(305, 250.0, kGlass + 3.0, 20.0);  // a third of the fringe, on a blob: still an edge
+    std::vector<SplashBlob> blobs = {blob_at(l.beads[100], 40.0), blob_at(l.beads[101], -20.0),
+                                     blob_at(l.beads[102], 250.0), blob_at(l.beads[103], 500.0),
+                                     blob_at(l.beads[104], 30.0)};
+    Listed without = l;
+    EXPECT_EQ(drop_splashes(without.beads, without.refined, kGlass, kVoid), 0u);  // no blobs: the rule is off
+    EXPECT_EQ(drop_splashes(l.beads, l.refined, kGlass, kVoid, &blobs), 2u);
+    EXPECT_FALSE(has(l.beads, 301));
+    EXPECT_FALSE(has(l.beads, 302));
+    EXPECT_TRUE(has(l.beads, 303));
+    EXPECT_TRUE(has(l.beads, 304));
+    EXPECT_TRUE(has(l.beads, 305));
+}
+
+TEST(SplashFilter, FringeRuleIsOffWhereNoFringeIsFitted) {
+    Listed l;
+    for (int k = 0; k < 100; ++k) l.add(k + 1, 275.0 + 27.0 * std::sin(0.7 * k), kGlass, 0.0);
+    l.add(301, 200.0, kGlass + 6.0, 0.0);  // on a blob, but no bead has a fringe to compare with
+    const std::vector<SplashBlob> blobs = {blob_at(l.beads.back(), 10.0)};
+    EXPECT_EQ(drop_splashes(l.beads, l.refined, kGlass, kVoid, &blobs), 0u);
 }
 
 }  // namespace
