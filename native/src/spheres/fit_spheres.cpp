@@ -555,11 +555,13 @@ std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double g
         std::nth_element(f.begin(), f.begin() + std::ptrdiff_t(f.size() / 2), f.end());
         if (f[f.size() / 2] > 0) fringe_floor = 0.25 * f[f.size() / 2];
     }
+    // No glass/air edge: the refinement found none, or one without the fringe.
+    auto edgeless = [&](std::size_t b) {
+        return !std::isfinite(refined.interior_level[b]) ||
+               (refined.fringe_gray.size() == n && refined.fringe_gray[b] < fringe_floor);
+    };
     auto on_a_splash = [&](std::size_t b) {
-        if (!splashes) return false;
-        const double in = refined.interior_level[b];
-        const bool edgeless = !std::isfinite(in) || (refined.fringe_gray.size() == n && refined.fringe_gray[b] < fringe_floor);
-        if (!edgeless) return false;
+        if (!splashes || !edgeless(b)) return false;
         for (const SplashBlob& s : *splashes) {
             const double dx = s.centre_um[0] - beads[b].centre_um[0], dy = s.centre_um[1] - beads[b].centre_um[1],
                          dz = s.centre_um[2] - beads[b].centre_um[2];
@@ -579,7 +581,10 @@ std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double g
     kept.reserve(n);
     for (std::size_t b = 0; b < n; ++b) {
         const double in = refined.interior_level[b];
-        const bool glass_edge = std::isfinite(in) && in - glass_level <= 0.4 * contrast;
+        // A small fit without the fringe is no bead either, whatever its
+        // level: a faint splash fitted beside its blob (`medium` seed 2,
+        // 137 um at 172 um from the blob, 168 gray for glass at 163).
+        const bool glass_edge = std::isfinite(in) && in - glass_level <= 0.4 * contrast && !edgeless(b);
         if (beads[b].radius_um < small && !glass_edge) continue;
         // Whatever its size, an inside brighter than glass by more than the
         // glass/void contrast is no glass bead: a piece of the bottom plate

@@ -69,23 +69,18 @@ BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadLis
     // in the order of their first voxels.
     const Components c = label_components(
         d, [&](std::size_t p) { return left[p] != 0; }, [](std::size_t) { return false; }, false);
-    std::vector<std::array<double, 3>> sum(c.runs.size(), {0.0, 0.0, 0.0});  // per root run: voxel index sums
-    // With bright_glass: per root run, whether it holds bright glass, and its
-    // bounding box (index lo, hi per axis).
+    // Per root run: its bounding box (index lo, hi per axis) and, with
+    // bright_glass, whether it holds bright glass.
     std::vector<uint8_t> has_bright(bright ? c.runs.size() : 0, 0);
-    std::vector<std::array<std::uint32_t, 6>> box(bright ? c.runs.size() : 0, {~0u, ~0u, ~0u, 0u, 0u, 0u});
+    std::vector<std::array<std::uint32_t, 6>> box(c.runs.size(), {~0u, ~0u, ~0u, 0u, 0u, 0u});
     for (std::size_t r = 0; r + 1 < c.row_first.size(); ++r) {
-        const double j = double(r % d.ny), k = double(r / d.ny);
         for (std::size_t t = c.row_first[r]; t < c.row_first[r + 1]; ++t) {
             const Run& run = c.runs[t];
-            const double len = double(run.b - run.a + 1);
             const std::uint32_t root = c.root[t];
-            auto& q = sum[root];
-            q[0] += 0.5 * (double(run.a) + double(run.b)) * len, q[1] += j * len, q[2] += k * len;
-            if (!bright) continue;
-            const uint8_t* row = left.data() + r * d.nx;
-            if (!has_bright[root])
+            if (bright && !has_bright[root]) {
+                const uint8_t* row = left.data() + r * d.nx;
                 has_bright[root] = std::find(row + run.a, row + run.b + 1, uint8_t{2}) != row + run.b + 1;
+            }
             auto& bx = box[root];
             const std::uint32_t lo[3] = {run.a, std::uint32_t(r % d.ny), std::uint32_t(r / d.ny)};
             const std::uint32_t hi[3] = {run.b, lo[1], lo[2]};
@@ -103,8 +98,20 @@ BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadLis
         return double(bx[3] - bx[0] + 1) * s.x <= max_extent_um && double(bx[4] - bx[1] + 1) * s.y <= max_extent_um &&
                double(bx[5] - bx[2] + 1) * s.z <= max_extent_um;
     };
-    // The centre and radius of the largest ball inside piece t.
-    auto inscribed_start = [&](std::size_t t, Bead& b) {
+    // A candidate starts at its piece's largest inscribed ball (the paper's
+    // fit), its radius within 0.6-1 of the reference (a piece is at least a
+    // fifth of a bead: 0.585). The piece's centroid started `small`'s 146, a
+    // bead with a splash on it, 65 um off (its fit went 83 um off), and
+    // `medium` seed 4's 509 133 um off, beside a neighbour's rim (its fit
+    // overlapped the neighbour); on seeds 1-2 the ball finds the same beads.
+    //
+    // Two beads nobody found can touch and leave one piece, whose centroid
+    // lies between them (`medium` seed 3 at 1/2: 345 and 424, the start 243
+    // um from either, and the fit failed). With apart, the piece is taken
+    // apart ball by ball: its largest inscribed ball, then, with the glass
+    // within a reference radius of it set aside, the next, while one of at
+    // least half a radius is left.
+    auto peel = [&](std::size_t t, bool apart, BeadList& parts) {
         const auto& bx = box[t];
         // One voxel of air around the piece, so the ball stays inside it.
         const Dims bd{bx[3] - bx[0] + 3, bx[4] - bx[1] + 3, bx[5] - bx[2] + 3};
@@ -118,35 +125,35 @@ BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadLis
                     std::fill(row, row + (c.runs[u].b - c.runs[u].a + 1), uint8_t{255});
                 }
             }
-        const Volume<float> dist = distance_map(piece);
-        const auto it = std::max_element(dist.values().begin(), dist.values().end());
-        if (it == dist.values().end() || !(*it > 0)) return;
-        const std::size_t q = static_cast<std::size_t>(it - dist.values().begin());
-        const std::size_t i = q % bd.nx, j = (q / bd.nx) % bd.ny, k = q / (bd.nx * bd.ny);
-        b.centre_um = {(double(i + bx[0]) - 0.5) * s.x, (double(j + bx[1]) - 0.5) * s.y,
-                       (double(k + bx[2]) - 0.5) * s.z};
-        b.radius_um = std::clamp(double(*it), 0.6 * reference_radius_um, reference_radius_um);
+        auto centre_of = [&](std::size_t i, std::size_t j, std::size_t k) {
+            return Vec3{(double(i + bx[0]) - 0.5) * s.x, (double(j + bx[1]) - 0.5) * s.y, (double(k + bx[2]) - 0.5) * s.z};
+        };
+        const int most = apart ? static_cast<int>(std::ceil(double(c.size[t]) / (0.5 * bead_voxels))) : 1;
+        for (int m = 0; m < most; ++m) {
+            const Volume<float> dist = distance_map(piece);
+            const auto it = std::max_element(dist.values().begin(), dist.values().end());
+            if (it == dist.values().end() || !(*it > 0) || (m > 0 && *it < 0.5 * reference_radius_um)) break;
+            const std::size_t q = static_cast<std::size_t>(it - dist.values().begin());
+            Bead b;
+            b.centre_um = centre_of(q % bd.nx, (q / bd.nx) % bd.ny, q / (bd.nx * bd.ny));
+            b.radius_um = std::clamp(double(*it), 0.6 * reference_radius_um, reference_radius_um);
+            b.status = BeadStatus::Auto;
+            parts.push_back(b);
+            if (m + 1 == most) break;
+            const double cut = reference_radius_um * reference_radius_um;
+            for (std::size_t k = 0; k < bd.nz; ++k)
+                for (std::size_t j = 0; j < bd.ny; ++j)
+                    for (std::size_t i = 0; i < bd.nx; ++i) {
+                        const Vec3 p = centre_of(i, j, k);
+                        const double dx = p[0] - b.centre_um[0], dy = p[1] - b.centre_um[1], dz = p[2] - b.centre_um[2];
+                        if (dx * dx + dy * dy + dz * dz <= cut) piece.data()[piece.index(i, j, k)] = 0;
+                    }
+        }
     };
     for (std::size_t t = 0; t < c.runs.size(); ++t) {
         if (c.root[t] != t || double(c.size[t]) < min_voxels) continue;
         if (bright && !(has_bright[t] && bead_sized(t))) continue;
-        const double n = double(c.size[t]);
-        Bead b;
-        b.centre_um = {(sum[t][0] / n + 0.5) * s.x, (sum[t][1] / n + 0.5) * s.y, (sum[t][2] / n + 0.5) * s.z};
-        // The piece's volume-equivalent radius, at most the reference: a
-        // small bead's piece started at the reference radius (263 against
-        // 211 um) took its coarse fit to 331 um and its full-resolution one
-        // off (`medium` at 1/2: 996 -> 997 found). At least 0.6 of it (a
-        // piece is at least a fifth of a bead: 0.585).
-        const double piece_r = std::cbrt(3.0 * n * s.x * s.y * s.z / (4.0 * std::numbers::pi));
-        b.radius_um = std::clamp(piece_r, 0.6 * reference_radius_um, reference_radius_um);
-        // A bead with a splash on it: the splash's glass pulls the centroid
-        // off the bead (`small`'s 146: 65 um, and its fit went 83 um off).
-        // The bead is the piece's thickest part: its largest inscribed ball
-        // (the paper's fit) starts the refinement there.
-        if (bright) inscribed_start(t, b);
-        b.status = BeadStatus::Auto;
-        out.push_back(b);
+        peel(t, !bright && double(c.size[t]) > 1.2 * bead_voxels, out);
     }
     return out;
 }

@@ -37,12 +37,16 @@ TEST(RecoverMissed, FindsTheBeadTheListLacksAndHoldsTheOthers) {
     EXPECT_NEAR(cand[0].centre_um[0], 4 * 20.0, 4.0);
     EXPECT_NEAR(cand[0].centre_um[1], 4 * 20.0, 4.0);
     EXPECT_NEAR(cand[0].centre_um[2], 4 * 40.0, 4.0);
-    // Its start radius: the piece's volume-equivalent one (the whole bead,
-    // 9 voxels), at most the reference radius given (8.5 voxels).
-    EXPECT_DOUBLE_EQ(cand[0].radius_um, 4 * 8.5);
-    const BeadList cand_big_ref = uncovered_glass_candidates(binary, beads, 4 * 12.0);
+    // Its start radius: the piece's largest inscribed ball, 7.5 voxels (bead
+    // 4's ball and the voxel of margin about it cut into bead 3's 9), within
+    // 0.6-1 of the reference radius given.
+    EXPECT_NEAR(cand[0].radius_um, 4 * 7.5, 0.5 * 4);
+    const BeadList cand_small_ref = uncovered_glass_candidates(binary, beads, 4 * 6.0);
+    ASSERT_EQ(cand_small_ref.size(), 1u);
+    EXPECT_DOUBLE_EQ(cand_small_ref[0].radius_um, 4 * 6.0);
+    const BeadList cand_big_ref = uncovered_glass_candidates(binary, beads, 4 * 14.0);
     ASSERT_EQ(cand_big_ref.size(), 1u);
-    EXPECT_NEAR(cand_big_ref[0].radius_um, 4 * 9.0, 0.5 * 4);
+    EXPECT_DOUBLE_EQ(cand_big_ref[0].radius_um, 0.6 * 4 * 14.0);
 
     int calls = 0;
     auto refine = [&](BeadList& b, const RefineOptions& opt) {
@@ -89,6 +93,29 @@ TEST(RecoverMissed, IgnoresPiecesSmallerThanAFifthOfABead) {
     const BeadList on{Bead{1, {60, 60, 60}, 32}};
     EXPECT_TRUE(uncovered_glass_candidates(ball, on, 32.0).empty());
     EXPECT_TRUE(uncovered_glass_candidates(Volume<uint8_t>(), {}, 32.0).empty());
+}
+
+// Two touching beads nobody found leave one piece: it is taken apart into
+// one candidate per bead, each at its bead's centre (the centroid lies on the
+// contact, a radius from either). A single bead's piece stays one candidate.
+TEST(RecoverMissed, APieceOfTwoTouchingBeadsGivesTwoCandidates) {
+    const Volume<uint8_t> pair = testing::truth_binary({{20, 20, 15, 8}, {20, 20, 31, 8}}, 40, 40, 48, 4.0);
+    const BeadList cand = uncovered_glass_candidates(pair, {}, 32.0);
+    ASSERT_EQ(cand.size(), 2u);
+    for (std::size_t b = 0; b < 2; ++b) {
+        EXPECT_NEAR(cand[b].centre_um[0], 4 * 20.0, 4.0) << "candidate " << b;
+        EXPECT_NEAR(cand[b].centre_um[1], 4 * 20.0, 4.0) << "candidate " << b;
+        EXPECT_NEAR(cand[b].radius_um, 32.0, 4.0) << "candidate " << b;
+    }
+    const double z0 = std::min(cand[0].centre_um[2], cand[1].centre_um[2]);
+    const double z1 = std::max(cand[0].centre_um[2], cand[1].centre_um[2]);
+    EXPECT_NEAR(z0, 4 * 15.0, 4.0);
+    EXPECT_NEAR(z1, 4 * 31.0, 4.0);
+    // Apart from each other, two pieces, one candidate each; one bead alone, one.
+    const Volume<uint8_t> apart = testing::truth_binary({{20, 20, 12, 8}, {20, 20, 34, 8}}, 40, 40, 48, 4.0);
+    EXPECT_EQ(uncovered_glass_candidates(apart, {}, 32.0).size(), 2u);
+    const Volume<uint8_t> one = testing::truth_binary({{20, 20, 20, 8}}, 40, 40, 48, 4.0);
+    EXPECT_EQ(uncovered_glass_candidates(one, {}, 32.0).size(), 1u);
 }
 
 // The candidates in the glass the bright exclusion took: the pieces of the
