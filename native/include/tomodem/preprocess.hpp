@@ -168,10 +168,10 @@ struct PreprocessResult {
     Volume<uint8_t> binary;   // 255 glass, 0 air or excluded
     Volume<uint8_t> splash_mask;  // 1 where a splash adds more than about 2 gray; empty when off
     // 255 where the threshold found glass that the bright exclusion took out
-    // of the inside (the plate, the hole tube, and splashes at the wall with
-    // the bead under them); with keep_bright_glass, empty when nothing was
-    // taken. The recovery of missed beads looks there for beads under a
-    // splash at the wall.
+    // of the inside above the bottom plate's body (splashes joined to the
+    // wall or the plate by the exclusion's growth, with the beads under them;
+    // the wall's fringe), with keep_bright_glass; empty when none. The
+    // recovery of missed beads looks there for beads under a splash.
     Volume<uint8_t> bright_glass;
     std::vector<SplashBlob> splash_blobs;  // the mask's splashes as blobs (with splash_mask)
     RingProfile rings;            // with measure_rings

@@ -131,8 +131,9 @@ struct RefineReport;
 // per-bead levels of refine_beads (same order as beads); returns the count.
 // With splashes (PreprocessResult::splash_blobs), a fit without a glass
 // edge (refinement failed, or no phase-contrast fringe: under a quarter of
-// the list's median) centred within half its radius of a splash blob goes
-// too: the splash itself, in the air between beads, refined as a ball.
+// the list's median) centred within half its radius or two sigma of a
+// splash blob goes too: the splash itself, in the air between beads,
+// refined as a ball.
 std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double glass_level, double void_level,
                           const std::vector<SplashBlob>* splashes = nullptr);
 
@@ -151,12 +152,13 @@ std::size_t flag_aspherical_fits(BeadList& beads, double voxel_um, double min_ra
 // Candidates for beads the detection missed: the glass of the detection
 // binary that no bead of the list covers (within its radius plus one voxel
 // of the binary), in 6-connected pieces of at least min_fraction of a bead
-// of reference_radius_um; one per piece, at its centroid with that radius,
-// id 0, for the refinement to fit (segment's recovery of missed beads).
-// With bright_glass (PreprocessResult::bright_glass, on the binary's grid),
-// the pieces of the binary and bright_glass together that hold bright glass,
-// are at most two beads' volume and fit in a box of 3 reference radii (a bead
-// under a splash at the wall), instead.
+// of reference_radius_um; one per piece, at its largest inscribed ball (a
+// radius within 0.6-1 of the reference), id 0, for the refinement to fit
+// (segment's recovery of missed beads); a piece of more than 1.2 beads'
+// volume one per ball that peeling it ball by ball leaves of at least half a
+// radius. With bright_glass (PreprocessResult::bright_glass, on the binary's
+// grid), the pieces of the binary and bright_glass together that hold
+// bright glass (beads under a splash, taken with it), instead.
 BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadList& beads, double reference_radius_um,
                                     double min_fraction = 0.2, const Volume<uint8_t>* bright_glass = nullptr);
 

@@ -581,8 +581,9 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
             if (rep.wall.wall_level > L.glass_level) {
                 find_plate_body(sm, inside, level, std::max(L.glass_level, L.threshold), rep);
                 // What the exclusion takes: the splashes at the wall among it
-                // go to the splash mask and (keep_bright_glass) their glass to
-                // the recovery of missed beads (wall_splashes below).
+                // go to the splash mask (wall_splashes below) and, with
+                // keep_bright_glass, its glass above the plate to the recovery
+                // of missed beads.
                 if (opt.keep_bright_glass || opt.splash_mask) bright_taken = inside;
                 bright_margin = static_cast<int>(std::ceil(rep.wall_margin_um / vox));
                 splash_core = exclude_bright(sm, inside, static_cast<float>(level), bright_margin);
@@ -660,10 +661,17 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
         const std::size_t base = k * d.slice();
         for (std::size_t p = 0; p < d.slice(); ++p) dst[p] = (src[p] > t && (!in || inside[base + p])) ? 255 : 0;
     }
-    if (opt.keep_bright_glass &&
-        std::any_of(bright_taken.begin(), bright_taken.end(), [](uint8_t v) { return v != 0; })) {
+    // The glass the exclusion took above the plate's body (its glass and the
+    // hole tube's below it are no beads). The splashes at the wall alone
+    // (wall_splashes below) left out the beads whose splash the exclusion's
+    // growth joined to the wall through its fringe, or to the plate: 8 of the
+    // 12 beads seeds 1-4 missed (`medium` seed 1's 115 on the plate, seed 3's
+    // 50 on the second layer).
+    const std::size_t above_plate = rep.plate_slice_end > rep.plate_slice_begin ? rep.plate_slice_end : 0;
+    const auto taken_above = bright_taken.begin() + std::ptrdiff_t(std::min(bright_taken.size(), above_plate * d.slice()));
+    if (opt.keep_bright_glass && std::any_of(taken_above, bright_taken.end(), [](uint8_t v) { return v != 0; })) {
         res.bright_glass = Volume<uint8_t>(d, s, 0);
-        for (std::size_t k = 0; k < d.nz; ++k) {
+        for (std::size_t k = above_plate; k < d.nz; ++k) {
             const float t = static_cast<float>(rep.threshold_per_slice[k]);
             const float* src = sm.slice(k);
             const uint8_t* taken = bright_taken.data() + k * d.slice();
@@ -708,18 +716,10 @@ PreprocessResult preprocess(const Volume<float>& gray, const PreprocessOptions& 
     if (opt.measure_rings && rep.levels.bimodal && rep.glass_voxels > 0)
         res.rings = estimate_rings(gray, res.binary, in, rep.levels, rep.threshold_per_slice);
     std::vector<uint8_t> splash_in;
-    if (!bright_taken.empty()) {
+    if (!bright_taken.empty() && opt.splash_mask && in) {
         const std::vector<uint8_t> splash_taken = wall_splashes(bright_taken, d, bright_margin, 2.0 * bead_vox);
-        if (res.bright_glass.size()) {
-            uint8_t* B = res.bright_glass.data();
-            for (std::size_t p = 0; p < splash_taken.size(); ++p) B[p] = splash_taken[p] ? B[p] : 0;
-            if (std::none_of(B, B + splash_taken.size(), [](uint8_t v) { return v != 0; }))
-                res.bright_glass = Volume<uint8_t>();
-        }
-        if (opt.splash_mask && in) {
-            splash_in = inside;
-            for (std::size_t p = 0; p < splash_in.size(); ++p) splash_in[p] |= splash_taken[p];
-        }
+        splash_in = inside;
+        for (std::size_t p = 0; p < splash_in.size(); ++p) splash_in[p] |= splash_taken[p];
     }
     bright_taken = std::vector<uint8_t>();
     if (opt.splash_mask && rep.levels.bimodal && rep.glass_voxels > 0) {

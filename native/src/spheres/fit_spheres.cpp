@@ -542,10 +542,13 @@ std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double g
     // beads' median is 61-66 gray on the phantoms, spread 2-3 at 27.5 um
     // voxels, 35-48 at 50 um (spread 9-13). A splash lying in the air between
     // beads, refined as a ball, has none (-24 to 0.1 gray over 20 runs of
-    // seeds 1-4, ring-20 and the 50 um scans) and sits on its splash's blob
-    // (0.03-0.38 of its radius from the blob's centre); the poorly fitted
-    // beads with as little fringe lay 1.8 radii and more from the nearest
-    // blob. Off where the fringe is not fitted (all zero).
+    // seeds 1-4, ring-20 and the 50 um scans) and sits on its splash's blob:
+    // within half its radius of the blob's centre, or within the blob's
+    // reach (2 sigma; `medium` seed 3's splash at the wall, fitted 0.87 of
+    // its radius and 1.7 sigma off). The poorly fitted beads with as little
+    // fringe lay 1.8 radii and more from the nearest blob, and the paper's
+    // size's aspherical bead 885 (fringe 7 of 69) 0.95 radii and 7 sigma
+    // from one. Off where the fringe is not fitted (all zero).
     std::vector<double> f;
     if (refined.fringe_gray.size() == n)
         for (double v : refined.fringe_gray)
@@ -565,7 +568,8 @@ std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double g
         for (const SplashBlob& s : *splashes) {
             const double dx = s.centre_um[0] - beads[b].centre_um[0], dy = s.centre_um[1] - beads[b].centre_um[1],
                          dz = s.centre_um[2] - beads[b].centre_um[2];
-            if (dx * dx + dy * dy + dz * dz < 0.25 * beads[b].radius_um * beads[b].radius_um) return true;
+            const double reach = std::max(0.5 * beads[b].radius_um, 2.0 * s.sigma_um);
+            if (dx * dx + dy * dy + dz * dz < reach * reach) return true;
         }
         return false;
     };

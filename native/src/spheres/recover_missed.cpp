@@ -87,17 +87,6 @@ BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadLis
             for (int a = 0; a < 3; ++a) bx[a] = std::min(bx[a], lo[a]), bx[3 + a] = std::max(bx[3 + a], hi[a]);
         }
     }
-    // A bead under a splash at the wall is a ball of glass with the splash on
-    // it: at most about two beads' volume within a box of 3 radii. The plate,
-    // the hole tube and the wall's fringe, with the beads on them, make far
-    // larger pieces.
-    const double max_voxels = 2.0 * bead_voxels, max_extent_um = 3.0 * reference_radius_um;
-    auto bead_sized = [&](std::size_t t) {
-        if (double(c.size[t]) > max_voxels) return false;
-        const auto& bx = box[t];
-        return double(bx[3] - bx[0] + 1) * s.x <= max_extent_um && double(bx[4] - bx[1] + 1) * s.y <= max_extent_um &&
-               double(bx[5] - bx[2] + 1) * s.z <= max_extent_um;
-    };
     // A candidate starts at its piece's largest inscribed ball (the paper's
     // fit), its radius within 0.6-1 of the reference (a piece is at least a
     // fifth of a bead: 0.585). The piece's centroid started `small`'s 146, a
@@ -110,7 +99,8 @@ BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadLis
     // um from either, and the fit failed). With apart, the piece is taken
     // apart ball by ball: its largest inscribed ball, then, with the glass
     // within a reference radius of it set aside, the next, while one of at
-    // least half a radius is left.
+    // least half a radius is left. The bright glass's pieces are long: the
+    // wall's fringe, grown, joins the beads along the wall into one.
     auto peel = [&](std::size_t t, bool apart, BeadList& parts) {
         const auto& bx = box[t];
         // One voxel of air around the piece, so the ball stays inside it.
@@ -152,8 +142,8 @@ BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadLis
     };
     for (std::size_t t = 0; t < c.runs.size(); ++t) {
         if (c.root[t] != t || double(c.size[t]) < min_voxels) continue;
-        if (bright && !(has_bright[t] && bead_sized(t))) continue;
-        peel(t, !bright && double(c.size[t]) > 1.2 * bead_voxels, out);
+        if (bright && !has_bright[t]) continue;
+        peel(t, double(c.size[t]) > 1.2 * bead_voxels, out);
     }
     return out;
 }
@@ -227,8 +217,9 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
         beads = std::move(kept);
     };
     fit_candidates(uncovered_glass_candidates(binary, beads, reference_radius_um), false);
-    // Then the beads under a splash at the wall: the bright exclusion took
-    // most of their glass with the splash (`small`'s bead 146: 309 of its
+    // Then the beads under a splash (at the wall, or joined to the wall or
+    // the plate by the exclusion's growth): the bright exclusion took most
+    // of their glass with the splash (`small`'s bead 146: 309 of its
     // 1435 voxels stayed, too few for a bead). After the first pass, whose
     // beads now cover their glass and whose failed fits no longer lie beside
     // these candidates (fitted together, one such took `small` seed 2's bead

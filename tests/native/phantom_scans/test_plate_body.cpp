@@ -33,5 +33,28 @@ TEST(PlateBody, FoundWithItsHoleOnTheTinyPhantom) {
     EXPECT_LE(r.report.plate_hole_radius_um, scene.container.hole_radius_um + 3 * vz);  // the tube's blur, 2.5 voxels here
 }
 
+// The glass the bright exclusion took, kept for the recovery of beads under
+// a splash, lies above the plate's body: the plate's glass and the hole
+// tube's are no beads. The exclusion takes glass there (the plate's blurred
+// top, beads at the wall), and none of it is glass the threshold missed.
+TEST(PlateBody, BrightGlassLiesAboveIt) {
+    const PhantomSpec spec = phantom_preset("tiny");
+    const PhantomScene scene = build_phantom_scene(spec);
+    const Volume<std::uint8_t> u8 = render_volume(scene, spec.render, spec.seed);
+    Volume<float> g(u8.dims(), u8.spacing());
+    std::copy(u8.values().begin(), u8.values().end(), g.data());
+    PreprocessOptions o;
+    o.keep_bright_glass = true;
+    const auto r = preprocess(g, o);
+    ASSERT_GT(r.report.plate_slice_end, r.report.plate_slice_begin);
+    ASSERT_EQ(r.bright_glass.dims(), r.binary.dims());
+    const std::size_t below = r.report.plate_slice_end * r.bright_glass.dims().slice();
+    const auto& v = r.bright_glass.values();
+    EXPECT_TRUE(std::all_of(v.begin(), v.begin() + std::ptrdiff_t(below), [](std::uint8_t x) { return x == 0; }));
+    EXPECT_TRUE(std::any_of(v.begin() + std::ptrdiff_t(below), v.end(), [](std::uint8_t x) { return x != 0; }));
+    for (std::size_t p = 0; p < v.size(); ++p)
+        if (v[p]) ASSERT_EQ(r.binary.values()[p], 0) << "voxel " << p << " is in both";
+}
+
 }  // namespace
 }  // namespace tomodem

@@ -119,11 +119,12 @@ TEST(RecoverMissed, APieceOfTwoTouchingBeadsGivesTwoCandidates) {
 }
 
 // The candidates in the glass the bright exclusion took: the pieces of the
-// binary and the bright glass together that hold bright glass and are
-// bead-sized, started at their largest inscribed ball (a splash's glass
-// beside the bead pulls the centroid off it); the plate's glass, a sheet,
-// is no candidate, nor is a piece of the binary alone (the first pass's).
-TEST(RecoverMissed, BrightGlassCandidatesAreBeadSizedAndStartInsideTheBead) {
+// binary and the bright glass together that hold bright glass, started at
+// their largest inscribed ball (a splash's glass beside the bead pulls the
+// centroid off it); a piece of the binary alone is none (the first pass's).
+// The plate's glass never reaches here: preprocess keeps bright glass above
+// the plate's body only (PlateBody.BrightGlassLiesAboveIt).
+TEST(RecoverMissed, BrightGlassCandidatesAreBallsAndStartInsideTheBead) {
     const Dims d{40, 40, 40};
     const Spacing s{4, 4, 4};
     Volume<uint8_t> binary(d, s, 0), bright(d, s, 0);
@@ -136,9 +137,6 @@ TEST(RecoverMissed, BrightGlassCandidatesAreBeadSizedAndStartInsideTheBead) {
                 if (ball(i, j, k)) (i < 17 ? bright : binary)(i, j, k) = 255;
                 if (i >= 8 && i < 12 && j >= 17 && j < 23 && k >= 17 && k < 23) bright(i, j, k) = 255;
             }
-    // The plate: a sheet of bright glass two voxels thick.
-    for (std::size_t j = 0; j < d.ny; ++j)
-        for (std::size_t i = 0; i < d.nx; ++i) bright(i, j, 0) = bright(i, j, 1) = 255;
     // A piece of the binary alone, far from the bright glass.
     for (std::size_t k = 30; k < 38; ++k)
         for (std::size_t j = 30; j < 38; ++j)

@@ -71,10 +71,10 @@ TEST(SplashFilter, LeavesShortListsAndMissingLevelsAlone) {
     EXPECT_EQ(drop_splashes(m.beads, m.refined, kGlass, kVoid), 1u);
 }
 
-SplashBlob blob_at(const Bead& b, double dx_um) {
+SplashBlob blob_at(const Bead& b, double dx_um, double sigma_um = 80.0) {
     SplashBlob s;
     s.centre_um = {b.centre_um[0] + dx_um, b.centre_um[1], b.centre_um[2]};
-    s.amplitude_gray = 45.0, s.sigma_um = 80.0;
+    s.amplitude_gray = 45.0, s.sigma_um = sigma_um;
     return s;
 }
 
@@ -89,17 +89,22 @@ TEST(SplashFilter, DropsEdgelessFitsOnASplashBlob) {
     l.add(303, 280.0, kGlass + 8.0, 60.0);  // fringe, a blob on its edge: a bead under a splash
     l.add(304, 260.0, kGlass, -60.0);       // no fringe, no blob near: a bead fitted poorly stays
     l.add(305, 250.0, kGlass + 3.0, 20.0);  // a third of the fringe, on a blob: still an edge
+    l.add(306, 190.0, kGlass + 1.0, -9.0);  // no fringe, 0.87 radii but 1.7 sigma off a wide blob: the splash
+    l.add(307, 235.0, kGlass + 1.0, 6.0);   // little fringe, 0.95 radii and 7 sigma off a narrow blob: stays
     std::vector<SplashBlob> blobs = {blob_at(l.beads[100], 40.0), blob_at(l.beads[101], -20.0),
                                      blob_at(l.beads[102], 250.0), blob_at(l.beads[103], 500.0),
-                                     blob_at(l.beads[104], 30.0)};
+                                     blob_at(l.beads[104], 30.0), blob_at(l.beads[105], 165.0, 95.0),
+                                     blob_at(l.beads[106], 223.0, 30.0)};
     Listed without = l;
     EXPECT_EQ(drop_splashes(without.beads, without.refined, kGlass, kVoid), 0u);  // no blobs: the rule is off
-    EXPECT_EQ(drop_splashes(l.beads, l.refined, kGlass, kVoid, &blobs), 2u);
+    EXPECT_EQ(drop_splashes(l.beads, l.refined, kGlass, kVoid, &blobs), 3u);
     EXPECT_FALSE(has(l.beads, 301));
     EXPECT_FALSE(has(l.beads, 302));
     EXPECT_TRUE(has(l.beads, 303));
     EXPECT_TRUE(has(l.beads, 304));
     EXPECT_TRUE(has(l.beads, 305));
+    EXPECT_FALSE(has(l.beads, 306));
+    EXPECT_TRUE(has(l.beads, 307));
 }
 
 TEST(SplashFilter, FringeRuleIsOffWhereNoFringeIsFitted) {
