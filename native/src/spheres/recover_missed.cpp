@@ -168,7 +168,25 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
     const double brightest = std::isfinite(inside) && std::isfinite(outside) && inside > outside
                                  ? inside + (inside - outside)
                                  : std::numeric_limits<double>::infinity();
-    const std::size_t n_start = beads.size();
+    // An oversized fit (radius over the list's median plus 4 robust sigma):
+    // several beads fitted as one, whose glass the recovery finds as theirs.
+    // Strong rings merged six beads of the ring-20 `medium` at 1/1 into one
+    // region, refined to 484 um for the median's 272; the recovery fitted
+    // four of them to within 3 um, but each overlapped it. A candidate that
+    // overlaps one is kept, and the oversized fit goes instead. On the
+    // other phantoms no final fit is that large.
+    std::vector<std::int64_t> oversized;
+    if (beads.size() >= 10) {
+        std::vector<double> r;
+        for (const Bead& b : beads) r.push_back(b.radius_um);
+        const double m = median(r);
+        for (double& v : r) v = std::abs(v - m);
+        const double limit = m + 4.0 * 1.4826 * median(r);
+        for (const Bead& b : beads)
+            if (b.radius_um > limit) oversized.push_back(b.id);
+    }
+    auto is_oversized = [&](const Bead& b) { return std::find(oversized.begin(), oversized.end(), b.id) != oversized.end(); };
+    std::size_t added = 0;
     // One pass: the candidates fitted beside the beads of the list, held;
     // with must_touch, kept only touching one of them.
     auto fit_candidates = [&](const BeadList& cand, bool must_touch) {
@@ -190,9 +208,12 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
         // bead again: left out here, so that the overlap rule after it cannot
         // remove the found bead instead (`small` at full scale lost 2 of 299 so).
         BeadList kept(beads.begin(), beads.begin() + static_cast<std::ptrdiff_t>(n0));
+        auto overlap_too_much = [&](const Bead& c, const Bead& k) {
+            return overlap_um(c, k) > max_overlap * std::min(c.radius_um, k.radius_um);
+        };
         auto overlaps = [&](const Bead& c) {
             for (const Bead& k : kept)
-                if (overlap_um(c, k) > max_overlap * std::min(c.radius_um, k.radius_um)) return true;
+                if (!is_oversized(k) && overlap_too_much(c, k)) return true;
             return false;
         };
         // Beads rest on their neighbours: within a tenth of a radius
@@ -214,6 +235,26 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
             refined.fringe_gray.push_back(r.fringe_gray[b]);
         }
         refined.refined += kept.size() - n0;
+        added += kept.size() - n0;
+        // The oversized fits a kept candidate overlaps go, their levels with them.
+        std::vector<uint8_t> gone(kept.size(), 0);
+        for (std::size_t k = 0; k < n0; ++k)
+            if (is_oversized(kept[k]))
+                for (std::size_t c = n0; c < kept.size(); ++c)
+                    if (overlap_too_much(kept[c], kept[k])) gone[k] = 1;
+        if (std::find(gone.begin(), gone.end(), uint8_t{1}) != gone.end()) {
+            std::size_t w = 0;
+            for (std::size_t b = 0; b < kept.size(); ++b) {
+                if (gone[b]) continue;
+                kept[w] = kept[b];
+                for (std::vector<double>* v : {&refined.interior_level, &refined.exterior_level, &refined.blur_um, &refined.fringe_gray})
+                    (*v)[w] = (*v)[b];
+                ++w;
+            }
+            kept.resize(w);
+            for (std::vector<double>* v : {&refined.interior_level, &refined.exterior_level, &refined.blur_um, &refined.fringe_gray})
+                v->resize(w);
+        }
         beads = std::move(kept);
     };
     fit_candidates(uncovered_glass_candidates(binary, beads, reference_radius_um), false);
@@ -235,7 +276,7 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
                 near.push_back(c);
         fit_candidates(near, true);
     }
-    return beads.size() - n_start;
+    return added;
 }
 
 }  // namespace tomodem

@@ -80,6 +80,52 @@ TEST(RecoverMissed, FindsTheBeadTheListLacksAndHoldsTheOthers) {
     EXPECT_EQ(beads.size(), all.size());
 }
 
+// Several beads fitted as one (strong rings merge their region): the fit is
+// far larger than the list's others, and a missed bead's candidate overlaps
+// it. The candidate is kept and the oversized fit goes, its levels with it.
+TEST(RecoverMissed, ACandidateReplacesAnOversizedFitItOverlaps) {
+    // Twelve beads of 7 voxels in a 4 x 3 grid, touching in x.
+    std::vector<testing::SynthBead> truth;
+    for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 4; ++i) truth.push_back({9.0 + 14.0 * i, 9.0 + 16.0 * j, 12.0, 7.0});
+    testing::SynthOptions o;
+    o.nx = 66, o.ny = 50, o.nz = 24;
+    o.fringe = 10;
+    const Volume<uint8_t> image = testing::to_u8(testing::render(truth, o, 4.0));
+    const Volume<uint8_t> binary = testing::truth_binary(truth, o.nx, o.ny, o.nz, 4.0);
+    RefineOptions ro;
+    ro.detection_voxel_um = 4;
+    BeadList beads;
+    for (std::size_t b = 0; b < truth.size(); ++b) {
+        if (b == 10 || b == 11) continue;  // missed
+        const auto& t = truth[b];
+        beads.push_back(Bead{static_cast<std::int64_t>(b + 1), {4 * t.x + 1.5, 4 * t.y - 1, 4 * t.z + 1}, 4 * t.r + 1});
+    }
+    RefineReport rep = refine_beads(image, beads, ro);
+    ASSERT_EQ(rep.refined, 10u);
+    // Bead 11 fitted as a ball of 1.7 of its radius (over the list's median
+    // plus 4 robust sigma), covering it and half of bead 10.
+    Bead big{12, {4 * truth[11].x, 4 * truth[11].y, 4 * truth[11].z}, 4 * 1.7 * truth[11].r};
+    beads.push_back(big);
+    for (std::vector<double>* v : {&rep.interior_level, &rep.exterior_level, &rep.blur_um, &rep.fringe_gray})
+        v->push_back(v->front());
+    auto refine = [&](BeadList& b, const RefineOptions& opt) { return refine_beads(image, b, opt); };
+    const std::size_t added = recover_missed(beads, rep, binary, 4 * 7.0, 0.25, ro, refine);
+    EXPECT_GE(added, 1u);
+    ASSERT_EQ(rep.interior_level.size(), beads.size());
+    EXPECT_EQ(rep.fringe_gray.size(), beads.size());
+    bool big_left = false, bead_10 = false;
+    for (const Bead& b : beads) {
+        if (b.id == 12) big_left = true;
+        const auto& t = truth[10];
+        if (std::hypot(b.centre_um[0] - 4 * t.x, b.centre_um[1] - 4 * t.y, b.centre_um[2] - 4 * t.z) < 0.3 * 4 &&
+            std::abs(b.radius_um - 4 * t.r) < 0.3 * 4)
+            bead_10 = true;
+    }
+    EXPECT_FALSE(big_left);
+    EXPECT_TRUE(bead_10);
+}
+
 TEST(RecoverMissed, IgnoresPiecesSmallerThanAFifthOfABead) {
     Volume<uint8_t> binary(Dims{30, 30, 30}, Spacing{4, 4, 4}, 0);
     // A 3 x 3 x 3 speck (27 voxels) against a bead of radius 8 voxels (2145).
