@@ -186,7 +186,7 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
             if (b.radius_um > limit) oversized.push_back(b.id);
     }
     auto is_oversized = [&](const Bead& b) { return std::find(oversized.begin(), oversized.end(), b.id) != oversized.end(); };
-    std::size_t added = 0;
+    std::size_t added = 0, replaced = 0;
     // One pass: the candidates fitted beside the beads of the list, held;
     // with must_touch, kept only touching one of them.
     auto fit_candidates = [&](const BeadList& cand, bool must_touch) {
@@ -242,6 +242,7 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
             if (is_oversized(kept[k]))
                 for (std::size_t c = n0; c < kept.size(); ++c)
                     if (overlap_too_much(kept[c], kept[k])) gone[k] = 1;
+        replaced += static_cast<std::size_t>(std::count(gone.begin(), gone.end(), uint8_t{1}));
         if (std::find(gone.begin(), gone.end(), uint8_t{1}) != gone.end()) {
             std::size_t w = 0;
             for (std::size_t b = 0; b < kept.size(); ++b) {
@@ -258,6 +259,10 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
         beads = std::move(kept);
     };
     fit_candidates(uncovered_glass_candidates(binary, beads, reference_radius_um), false);
+    // The glass an oversized fit that went covered: its beads the first
+    // candidates did not reach (ring-20 `medium` at 1/1: the bead the fit
+    // sat on).
+    if (replaced) fit_candidates(uncovered_glass_candidates(binary, beads, reference_radius_um), false);
     // Then the beads under a splash (at the wall, or joined to the wall or
     // the plate by the exclusion's growth): the bright exclusion took most
     // of their glass with the splash (`small`'s bead 146: 309 of its

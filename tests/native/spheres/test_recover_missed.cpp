@@ -82,7 +82,8 @@ TEST(RecoverMissed, FindsTheBeadTheListLacksAndHoldsTheOthers) {
 
 // Several beads fitted as one (strong rings merge their region): the fit is
 // far larger than the list's others, and a missed bead's candidate overlaps
-// it. The candidate is kept and the oversized fit goes, its levels with it.
+// it. The candidate is kept and the oversized fit goes, its levels with it;
+// the glass it covered is searched again, for the bead it sat on.
 TEST(RecoverMissed, ACandidateReplacesAnOversizedFitItOverlaps) {
     // Twelve beads of 7 voxels in a 4 x 3 grid, touching in x.
     std::vector<testing::SynthBead> truth;
@@ -114,16 +115,21 @@ TEST(RecoverMissed, ACandidateReplacesAnOversizedFitItOverlaps) {
     EXPECT_GE(added, 1u);
     ASSERT_EQ(rep.interior_level.size(), beads.size());
     EXPECT_EQ(rep.fringe_gray.size(), beads.size());
-    bool big_left = false, bead_10 = false;
+    bool big_left = false, found[2] = {false, false};
     for (const Bead& b : beads) {
         if (b.id == 12) big_left = true;
-        const auto& t = truth[10];
-        if (std::hypot(b.centre_um[0] - 4 * t.x, b.centre_um[1] - 4 * t.y, b.centre_um[2] - 4 * t.z) < 0.3 * 4 &&
-            std::abs(b.radius_um - 4 * t.r) < 0.3 * 4)
-            bead_10 = true;
+        for (std::size_t m = 0; m < 2; ++m) {
+            const auto& t = truth[10 + m];
+            if (std::hypot(b.centre_um[0] - 4 * t.x, b.centre_um[1] - 4 * t.y, b.centre_um[2] - 4 * t.z) < 0.3 * 4 &&
+                std::abs(b.radius_um - 4 * t.r) < 0.3 * 4)
+                found[m] = true;
+        }
     }
     EXPECT_FALSE(big_left);
-    EXPECT_TRUE(bead_10);
+    EXPECT_TRUE(found[0]) << "the bead beside the oversized fit";
+    EXPECT_TRUE(found[1]) << "the bead under it";
+    EXPECT_EQ(added, 2u);
+    EXPECT_EQ(beads.size(), 12u);
 }
 
 TEST(RecoverMissed, IgnoresPiecesSmallerThanAFifthOfABead) {
