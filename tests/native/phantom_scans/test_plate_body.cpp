@@ -12,16 +12,28 @@
 namespace tomodem {
 namespace {
 
+// The `tiny` phantom's scene and its tomograph as floats.
+struct TinyScan {
+    PhantomScene scene;
+    Volume<float> gray;
+};
+TinyScan tiny_scan() {
+    const PhantomSpec spec = phantom_preset("tiny");
+    TinyScan t{build_phantom_scene(spec), {}};
+    const Volume<std::uint8_t> u8 = render_volume(t.scene, spec.render, spec.seed);
+    t.gray = Volume<float>(u8.dims(), u8.spacing());
+    std::copy(u8.values().begin(), u8.values().end(), t.gray.data());
+    return t;
+}
+
 // The bottom plate's body: the slices whose inside is mostly the plate, and
 // the hole in them, on the `tiny` phantom (50 um voxels; its plate spans z
 // 150-650 um, the hole's radius 375 um). segment drops the fits centred in
 // the body outside the hole (drop_beads_in_plate).
 TEST(PlateBody, FoundWithItsHoleOnTheTinyPhantom) {
-    const PhantomSpec spec = phantom_preset("tiny");
-    const PhantomScene scene = build_phantom_scene(spec);
-    const Volume<std::uint8_t> u8 = render_volume(scene, spec.render, spec.seed);
-    Volume<float> g(u8.dims(), u8.spacing());
-    std::copy(u8.values().begin(), u8.values().end(), g.data());
+    const TinyScan t = tiny_scan();
+    const PhantomScene& scene = t.scene;
+    const Volume<float>& g = t.gray;
     const auto r = preprocess(g, {});
     ASSERT_TRUE(r.report.wall.found);
     const double vz = g.spacing().z, top = scene.container.bottom_point_um[2];
@@ -38,14 +50,9 @@ TEST(PlateBody, FoundWithItsHoleOnTheTinyPhantom) {
 // tube's are no beads. The exclusion takes glass there (the plate's blurred
 // top, beads at the wall), and none of it is glass the threshold missed.
 TEST(PlateBody, BrightGlassLiesAboveIt) {
-    const PhantomSpec spec = phantom_preset("tiny");
-    const PhantomScene scene = build_phantom_scene(spec);
-    const Volume<std::uint8_t> u8 = render_volume(scene, spec.render, spec.seed);
-    Volume<float> g(u8.dims(), u8.spacing());
-    std::copy(u8.values().begin(), u8.values().end(), g.data());
     PreprocessOptions o;
     o.keep_bright_glass = true;
-    const auto r = preprocess(g, o);
+    const auto r = preprocess(tiny_scan().gray, o);
     ASSERT_GT(r.report.plate_slice_end, r.report.plate_slice_begin);
     ASSERT_EQ(r.bright_glass.dims(), r.binary.dims());
     const std::size_t below = r.report.plate_slice_end * r.bright_glass.dims().slice();

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 
 #include "tomodem/preprocess.hpp"
@@ -37,6 +38,13 @@ bool has(const BeadList& beads, std::int64_t id) {
     return false;
 }
 
+// The beads of ids kept are in the list, those of ids dropped are not.
+void expect_fates(const BeadList& beads, std::initializer_list<std::int64_t> kept,
+                  std::initializer_list<std::int64_t> dropped) {
+    for (std::int64_t id : kept) EXPECT_TRUE(has(beads, id)) << "bead " << id << " should stay";
+    for (std::int64_t id : dropped) EXPECT_FALSE(has(beads, id)) << "bead " << id << " should go";
+}
+
 TEST(SplashFilter, DropsSmallRegionsWithoutAGlassEdgeOnly) {
     Listed l;
     for (int k = 0; k < 100; ++k) l.add(k + 1, 275.0 + 27.0 * std::sin(0.7 * k), kGlass + 0.5 * std::cos(k));
@@ -48,12 +56,7 @@ TEST(SplashFilter, DropsSmallRegionsWithoutAGlassEdgeOnly) {
     l.add(206, 280.0, kGlass + 20.0);  // bead-sized, brighter than glass by more than the contrast: the plate's glass
     const std::size_t dropped = drop_splashes(l.beads, l.refined, kGlass, kVoid);
     EXPECT_EQ(dropped, 3u);
-    EXPECT_FALSE(has(l.beads, 201));
-    EXPECT_FALSE(has(l.beads, 202));
-    EXPECT_TRUE(has(l.beads, 203));
-    EXPECT_TRUE(has(l.beads, 204));
-    EXPECT_TRUE(has(l.beads, 205));
-    EXPECT_FALSE(has(l.beads, 206));
+    expect_fates(l.beads, {203, 204, 205}, {201, 202, 206});
     EXPECT_EQ(l.beads.size(), 103u);
 }
 
@@ -98,13 +101,7 @@ TEST(SplashFilter, DropsEdgelessFitsOnASplashBlob) {
     Listed without = l;
     EXPECT_EQ(drop_splashes(without.beads, without.refined, kGlass, kVoid), 0u);  // no blobs: the rule is off
     EXPECT_EQ(drop_splashes(l.beads, l.refined, kGlass, kVoid, &blobs), 3u);
-    EXPECT_FALSE(has(l.beads, 301));
-    EXPECT_FALSE(has(l.beads, 302));
-    EXPECT_TRUE(has(l.beads, 303));
-    EXPECT_TRUE(has(l.beads, 304));
-    EXPECT_TRUE(has(l.beads, 305));
-    EXPECT_FALSE(has(l.beads, 306));
-    EXPECT_TRUE(has(l.beads, 307));
+    expect_fates(l.beads, {303, 304, 305, 307}, {301, 302, 306});
 }
 
 TEST(SplashFilter, FringeRuleIsOffWhereNoFringeIsFitted) {
