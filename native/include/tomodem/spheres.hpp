@@ -130,10 +130,10 @@ struct RefineReport;
 // ball). A small glass bead refines to the glass level and stays. Needs the
 // per-bead levels of refine_beads (same order as beads); returns the count.
 // With splashes (PreprocessResult::splash_blobs), a fit without a glass
-// edge (refinement failed, or no phase-contrast fringe: under a quarter of
-// the list's median) centred within half its radius or two sigma of a
-// splash blob goes too: the splash itself, in the air between beads,
-// refined as a ball.
+// edge (refinement failed, no phase-contrast fringe: under a quarter of the
+// list's median, or an edge blurred over 3 times the list's median) centred
+// within half its radius or two sigma of a splash blob goes too: the splash
+// itself, in the air between beads, refined as a ball.
 std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double glass_level, double void_level,
                           const std::vector<SplashBlob>* splashes = nullptr);
 

@@ -558,10 +558,25 @@ std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double g
         std::nth_element(f.begin(), f.begin() + std::ptrdiff_t(f.size() / 2), f.end());
         if (f[f.size() / 2] > 0) fringe_floor = 0.25 * f[f.size() / 2];
     }
-    // No glass/air edge: the refinement found none, or one without the fringe.
+    // A glass/air edge is as sharp as the scanner's blur: the beads' fitted
+    // blur stays within 0.92-1.18 of their median (p0.1-p99.9 on 15 runs,
+    // at most 2.15 for a bead fitted a third small); a splash fitted as a
+    // ball with some fringe read 5.3 (ring-20 `medium` at 1/1).
+    std::vector<double> blur;
+    if (refined.blur_um.size() == n)
+        for (double v : refined.blur_um)
+            if (std::isfinite(v) && v > 0) blur.push_back(v);
+    double blur_ceiling = std::numeric_limits<double>::infinity();
+    if (blur.size() >= 10) {
+        std::nth_element(blur.begin(), blur.begin() + std::ptrdiff_t(blur.size() / 2), blur.end());
+        blur_ceiling = 3.0 * blur[blur.size() / 2];
+    }
+    // No glass/air edge: the refinement found none, one without the fringe,
+    // or one far more blurred than the beads'.
     auto edgeless = [&](std::size_t b) {
         return !std::isfinite(refined.interior_level[b]) ||
-               (refined.fringe_gray.size() == n && refined.fringe_gray[b] < fringe_floor);
+               (refined.fringe_gray.size() == n && refined.fringe_gray[b] < fringe_floor) ||
+               (refined.blur_um.size() == n && refined.blur_um[b] > blur_ceiling);
     };
     auto on_a_splash = [&](std::size_t b) {
         if (!splashes || !edgeless(b)) return false;

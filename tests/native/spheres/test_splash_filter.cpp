@@ -20,7 +20,7 @@ constexpr double kGlass = 160.0, kVoid = 145.0, kNaN = std::numeric_limits<doubl
 struct Listed {
     BeadList beads;
     RefineReport refined;
-    void add(std::int64_t id, double r, double interior, double fringe = 62.0) {
+    void add(std::int64_t id, double r, double interior, double fringe = 62.0, double blur_um = 25.0) {
         Bead b;
         b.id = id;
         b.radius_um = r;
@@ -29,6 +29,7 @@ struct Listed {
         refined.interior_level.push_back(interior);
         refined.exterior_level.push_back(kVoid);
         refined.fringe_gray.push_back(std::isfinite(interior) ? fringe : kNaN);
+        refined.blur_um.push_back(std::isfinite(interior) ? blur_um : kNaN);
     }
 };
 
@@ -94,14 +95,17 @@ TEST(SplashFilter, DropsEdgelessFitsOnASplashBlob) {
     l.add(305, 250.0, kGlass + 3.0, 20.0);  // a third of the fringe, on a blob: still an edge
     l.add(306, 190.0, kGlass + 1.0, -9.0);  // no fringe, 0.87 radii but 1.7 sigma off a wide blob: the splash
     l.add(307, 235.0, kGlass + 1.0, 6.0);   // little fringe, 0.95 radii and 7 sigma off a narrow blob: stays
+    l.add(308, 214.0, kGlass + 1.0, 37.0, 130.0);  // a fringe, but blurred 5 times the beads' edge, on a blob: the splash
+    l.add(309, 280.0, kGlass + 4.0, 50.0, 55.0);   // blurred twice the beads' edge, on a blob: a bead under a splash
     std::vector<SplashBlob> blobs = {blob_at(l.beads[100], 40.0), blob_at(l.beads[101], -20.0),
                                      blob_at(l.beads[102], 250.0), blob_at(l.beads[103], 500.0),
                                      blob_at(l.beads[104], 30.0), blob_at(l.beads[105], 165.0, 95.0),
-                                     blob_at(l.beads[106], 223.0, 30.0)};
+                                     blob_at(l.beads[106], 223.0, 30.0), blob_at(l.beads[107], 31.0, 99.0),
+                                     blob_at(l.beads[108], 60.0, 99.0)};
     Listed without = l;
     EXPECT_EQ(drop_splashes(without.beads, without.refined, kGlass, kVoid), 0u);  // no blobs: the rule is off
-    EXPECT_EQ(drop_splashes(l.beads, l.refined, kGlass, kVoid, &blobs), 3u);
-    expect_fates(l.beads, {303, 304, 305, 307}, {301, 302, 306});
+    EXPECT_EQ(drop_splashes(l.beads, l.refined, kGlass, kVoid, &blobs), 4u);
+    expect_fates(l.beads, {303, 304, 305, 307, 309}, {301, 302, 306, 308});
 }
 
 TEST(SplashFilter, FringeRuleIsOffWhereNoFringeIsFitted) {
