@@ -541,8 +541,8 @@ std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double g
     // A glass/air edge has the phase-contrast fringe (refine.cpp's f): the
     // beads' median is 61-66 gray on the phantoms, spread 2-3 at 27.5 um
     // voxels, 35-48 at 50 um (spread 9-13). A splash lying in the air between
-    // beads, refined as a ball, has none (-24 to 0.1 gray over 20 runs of
-    // seeds 1-4, ring-20 and the 50 um scans) and sits on its splash's blob:
+    // beads, refined as a ball, has none (23 of the 24 false fits of seeds
+    // 1-4 at 1/1 and 1/2 read -43 to 0.2 gray) and sits on its splash's blob:
     // within half its radius of the blob's centre, or within the blob's
     // reach (2 sigma; `medium` seed 3's splash at the wall, fitted 0.87 of
     // its radius and 1.7 sigma off). The poorly fitted beads with as little
