@@ -87,6 +87,7 @@ struct SegmentReport {
     std::size_t splashes_dropped = 0; // small regions that are not glass, removed after refinement (drop_splashes)
     std::size_t plate_dropped = 0;    // fits centred in the bottom plate's body outside the hole (pieces of the plate)
     std::size_t recovered = 0;        // beads found in glass no detected bead covered (SegmentOptions::recover_missed)
+    std::size_t replaced_oversized = 0;  // oversized fits (several beads as one) that recovered beads replaced
     double ring_max_gray = 0;         // largest ring offset taken out before the refinement (0: none)
     std::size_t aspherical_fits = 0;  // beads flagged aspherical by their refined fit (flag_aspherical_fits)
     std::size_t aspherical_sized = 0; // of those, sized by the volume and centroid of their glass (glass_volume)

@@ -169,11 +169,15 @@ struct RefineOptions;
 // refine_beads_from_tiff with options); appends the candidates it fitted
 // (ids after the largest) and their levels to refined, except those that
 // overlap a bead of the list (or an earlier one) by more than max_overlap x
-// the smaller radius (drop_overlapping_beads' measure). Returns how many.
+// the smaller radius (drop_overlapping_beads' measure). An oversized fit of
+// the list (radius over its median plus 4 robust sigma: several beads fitted
+// as one) that a candidate overlaps goes instead, and the glass it covered
+// is searched once more; replaced (when given) gets how many went. Returns
+// how many candidates were added.
 std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<uint8_t>& binary,
                            double reference_radius_um, double max_overlap, const RefineOptions& options,
                            const std::function<RefineReport(BeadList&, const RefineOptions&)>& refine,
-                           const Volume<uint8_t>* bright_glass = nullptr);
+                           const Volume<uint8_t>* bright_glass = nullptr, std::size_t* replaced = nullptr);
 
 struct RefineOptions {
     double shell_um = -1;          // half-width of the first shell; < 0: 3 voxels + 1.5 x detection voxel

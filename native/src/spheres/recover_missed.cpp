@@ -151,7 +151,7 @@ BeadList uncovered_glass_candidates(const Volume<uint8_t>& binary, const BeadLis
 std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<uint8_t>& binary,
                            double reference_radius_um, double max_overlap, const RefineOptions& options,
                            const std::function<RefineReport(BeadList&, const RefineOptions&)>& refine,
-                           const Volume<uint8_t>* bright_glass) {
+                           const Volume<uint8_t>* bright_glass, std::size_t* replaced_out) {
     if (refined.interior_level.size() != beads.size()) return 0;
     // A candidate whose inside is far brighter than the beads' (more than
     // their glass/air contrast above their median inside) is a splash, not a
@@ -281,6 +281,7 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
                 near.push_back(c);
         fit_candidates(near, true);
     }
+    if (replaced_out) *replaced_out = replaced;
     return added;
 }
 

@@ -345,7 +345,7 @@ SegmentResult run(const Source& src, const SegmentOptions& opt, const Progress& 
             [&](BeadList& beads, const RefineOptions& o) {
                 return src.refine(beads, o, gray.size() ? &gray : nullptr, progress.sub(0.95, 1.0, "recover"));
             },
-            &pre.bright_glass);
+            &pre.bright_glass, &rep.replaced_oversized);
         clock.done("recover_missed");
     }
     coarse_gray = Volume<float>();
@@ -657,6 +657,7 @@ nlohmann::json to_json(const SegmentReport& r) {
     j["counts"]["found"] = r.beads;
     j["counts"]["dropped_overlapping"] = r.overlap_dropped;
     j["counts"]["recovered"] = r.recovered;
+    j["counts"]["replaced_oversized"] = r.replaced_oversized;
     j["counts"]["flagged_aspherical_fit"] = r.aspherical_fits;
     j["counts"]["aspherical_sized_by_volume"] = r.aspherical_sized;
     j["counts"]["dropped_splashes"] = r.splashes_dropped;

@@ -111,7 +111,9 @@ TEST(RecoverMissed, ACandidateReplacesAnOversizedFitItOverlaps) {
     for (std::vector<double>* v : {&rep.interior_level, &rep.exterior_level, &rep.blur_um, &rep.fringe_gray})
         v->push_back(v->front());
     auto refine = [&](BeadList& b, const RefineOptions& opt) { return refine_beads(image, b, opt); };
-    const std::size_t added = recover_missed(beads, rep, binary, 4 * 7.0, 0.25, ro, refine);
+    std::size_t replaced = 0;
+    const std::size_t added = recover_missed(beads, rep, binary, 4 * 7.0, 0.25, ro, refine, nullptr, &replaced);
+    EXPECT_EQ(replaced, 1u);
     EXPECT_GE(added, 1u);
     ASSERT_EQ(rep.interior_level.size(), beads.size());
     EXPECT_EQ(rep.fringe_gray.size(), beads.size());
