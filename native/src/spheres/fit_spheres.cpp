@@ -7,6 +7,7 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "spheres/list_stats.hpp"
 #include "tomodem/eigen.hpp"
 #include "tomodem/preprocess.hpp"
 #include "tomodem/spheres.hpp"
@@ -520,15 +521,7 @@ std::size_t drop_overlapping_beads(BeadList& beads, double max_overlap, RefineRe
     for (std::size_t b = 0; b < beads.size(); ++b)
         if (!drop[b]) kept.push_back(beads[b]);
     const std::size_t n = beads.size() - kept.size();
-    if (refined && refined->interior_level.size() == beads.size()) {
-        for (std::vector<double>* v : {&refined->interior_level, &refined->exterior_level, &refined->blur_um, &refined->fringe_gray}) {
-            if (v->size() != beads.size()) continue;
-            std::size_t w = 0;
-            for (std::size_t b = 0; b < beads.size(); ++b)
-                if (!drop[b]) (*v)[w++] = (*v)[b];
-            v->resize(w);
-        }
-    }
+    if (refined && refined->interior_level.size() == beads.size()) erase_levels(*refined, drop);
     beads = std::move(kept);
     return n;
 }
@@ -549,14 +542,13 @@ std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double g
     // fringe lay 1.8 radii and more from the nearest blob, and the paper's
     // size's aspherical bead 885 (fringe 7 of 69) 0.95 radii and 7 sigma
     // from one. Off where the fringe is not fitted (all zero).
-    std::vector<double> f;
-    if (refined.fringe_gray.size() == n)
-        for (double v : refined.fringe_gray)
-            if (std::isfinite(v)) f.push_back(v);
+    auto count_finite = [](const std::vector<double>& v) {
+        return std::count_if(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+    };
     double fringe_floor = -std::numeric_limits<double>::infinity();
-    if (f.size() >= 10) {
-        std::nth_element(f.begin(), f.begin() + std::ptrdiff_t(f.size() / 2), f.end());
-        if (f[f.size() / 2] > 0) fringe_floor = 0.25 * f[f.size() / 2];
+    if (refined.fringe_gray.size() == n && count_finite(refined.fringe_gray) >= 10) {
+        const double m = median_of_finite(refined.fringe_gray);
+        if (m > 0) fringe_floor = 0.25 * m;
     }
     // A glass/air edge is as sharp as the scanner's blur: the beads' fitted
     // blur stays within 0.92-1.18 of their median (p0.1-p99.9 on 15 runs,
@@ -567,10 +559,7 @@ std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double g
         for (double v : refined.blur_um)
             if (std::isfinite(v) && v > 0) blur.push_back(v);
     double blur_ceiling = std::numeric_limits<double>::infinity();
-    if (blur.size() >= 10) {
-        std::nth_element(blur.begin(), blur.begin() + std::ptrdiff_t(blur.size() / 2), blur.end());
-        blur_ceiling = 3.0 * blur[blur.size() / 2];
-    }
+    if (blur.size() >= 10) blur_ceiling = 3.0 * median_of_finite(std::move(blur));
     // No glass/air edge: the refinement found none, one without the fringe,
     // or one far more blurred than the beads'.
     auto edgeless = [&](std::size_t b) {
@@ -588,14 +577,8 @@ std::size_t drop_splashes(BeadList& beads, const RefineReport& refined, double g
         }
         return false;
     };
-    std::vector<double> r(n);
-    for (std::size_t b = 0; b < n; ++b) r[b] = beads[b].radius_um;
-    std::nth_element(r.begin(), r.begin() + n / 2, r.end());
-    const double median = r[n / 2];
-    for (double& v : r) v = std::abs(v - median);
-    std::nth_element(r.begin(), r.begin() + n / 2, r.end());
-    const double sigma = 1.4826 * r[n / 2];
-    const double small = median - 4.0 * sigma;
+    const RadiusSpread radii = radius_spread(beads);
+    const double small = radii.median - 4.0 * radii.sigma;
     BeadList kept;
     kept.reserve(n);
     for (std::size_t b = 0; b < n; ++b) {

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "preprocess/components.hpp"
+#include "spheres/list_stats.hpp"
 #include "tomodem/distance.hpp"
 #include "tomodem/spheres.hpp"
 
@@ -158,13 +159,7 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
     // bead: glass is glass. On `medium` such fits read 216-221 gray for
     // beads at 161 over air at 145; a bead under a splash, whose splash is
     // modelled beside it, 171.
-    auto median = [](std::vector<double> v) {
-        std::erase_if(v, [](double x) { return !std::isfinite(x); });
-        if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-        std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
-        return v[v.size() / 2];
-    };
-    const double inside = median(refined.interior_level), outside = median(refined.exterior_level);
+    const double inside = median_of_finite(refined.interior_level), outside = median_of_finite(refined.exterior_level);
     const double brightest = std::isfinite(inside) && std::isfinite(outside) && inside > outside
                                  ? inside + (inside - outside)
                                  : std::numeric_limits<double>::infinity();
@@ -177,11 +172,8 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
     // other phantoms no final fit is that large.
     std::vector<std::int64_t> oversized;
     if (beads.size() >= 10) {
-        std::vector<double> r;
-        for (const Bead& b : beads) r.push_back(b.radius_um);
-        const double m = median(r);
-        for (double& v : r) v = std::abs(v - m);
-        const double limit = m + 4.0 * 1.4826 * median(r);
+        const RadiusSpread radii = radius_spread(beads);
+        const double limit = radii.median + 4.0 * radii.sigma;
         for (const Bead& b : beads)
             if (b.radius_um > limit) oversized.push_back(b.id);
     }
@@ -242,19 +234,14 @@ std::size_t recover_missed(BeadList& beads, RefineReport& refined, const Volume<
             if (is_oversized(kept[k]))
                 for (std::size_t c = n0; c < kept.size(); ++c)
                     if (overlap_too_much(kept[c], kept[k])) gone[k] = 1;
-        replaced += static_cast<std::size_t>(std::count(gone.begin(), gone.end(), uint8_t{1}));
-        if (std::find(gone.begin(), gone.end(), uint8_t{1}) != gone.end()) {
+        const auto went = static_cast<std::size_t>(std::count(gone.begin(), gone.end(), uint8_t{1}));
+        if (went) {
+            replaced += went;
+            erase_levels(refined, gone);
             std::size_t w = 0;
-            for (std::size_t b = 0; b < kept.size(); ++b) {
-                if (gone[b]) continue;
-                kept[w] = kept[b];
-                for (std::vector<double>* v : {&refined.interior_level, &refined.exterior_level, &refined.blur_um, &refined.fringe_gray})
-                    (*v)[w] = (*v)[b];
-                ++w;
-            }
+            for (std::size_t b = 0; b < kept.size(); ++b)
+                if (!gone[b]) kept[w++] = kept[b];
             kept.resize(w);
-            for (std::vector<double>* v : {&refined.interior_level, &refined.exterior_level, &refined.blur_um, &refined.fringe_gray})
-                v->resize(w);
         }
         beads = std::move(kept);
     };
